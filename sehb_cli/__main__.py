@@ -1,0 +1,3 @@
+from sehb_cli.cli import main
+
+main()

@@ -1,0 +1,50 @@
+"""Errors and exit codes of sehb.
+
+Every error the user can cause is a subclass of :class:`SehbError`; the command layer turns it
+into one line on stderr and the exit code of its class. Library code raises, it never prints.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+
+class ExitCode(IntEnum):
+    """Process exit codes of every ``sehb`` command (a public contract)."""
+
+    OK = 0
+    """Every check passed."""
+    CHECK_FAILED = 1
+    """The input was valid but the design fails at least one check or requirement."""
+    BAD_INPUT = 2
+    """Unreadable file, TOML syntax error, validation error, unit mismatch, bad option."""
+    INTEGRATION_FAILED = 3
+    """A simulation could not be completed (diverged, step size underflow, non-finite state)."""
+
+
+class SehbError(Exception):
+    """Base of all sehb errors; ``exit_code`` says how the process ends."""
+
+    exit_code: ExitCode = ExitCode.BAD_INPUT
+
+
+class SpecError(SehbError, ValueError):
+    """A specification (file, TOML or field value) is not acceptable."""
+
+    exit_code = ExitCode.BAD_INPUT
+
+
+class UnitError(SpecError):
+    """A quantity string cannot be read, or has the wrong dimension."""
+
+
+class ValidityError(SehbError, ValueError):
+    """An input lies outside the validity range of a model or equation."""
+
+    exit_code = ExitCode.BAD_INPUT
+
+
+class IntegrationError(SehbError, RuntimeError):
+    """A numerical integration failed."""
+
+    exit_code = ExitCode.INTEGRATION_FAILED

@@ -1,0 +1,149 @@
+"""Reading and writing specs: TOML files, the built-in prototype, readable validation errors."""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+from pydantic import ValidationError
+
+from sehb_cli.errors import SpecError
+from sehb_cli.spec import (
+    REQUIRED_SECTIONS,
+    SECTIONS,
+    Spec,
+    field_description,
+    merge_with_defaults,
+    section_fields,
+)
+
+PROTOTYPE = "ifas-prototype.toml"
+BUILTIN = "built-in prototype (ifas-prototype.toml)"
+
+
+@dataclass(frozen=True)
+class LoadedSpec:
+    """A validated spec with where it came from and which values are the prototype's defaults."""
+
+    spec: Spec
+    source: str
+    defaults: tuple[str, ...]
+
+
+def prototype_text() -> str:
+    """The text of the packaged prototype spec (the paper's design, [PTMC07] Sec. 4)."""
+    return resources.files("sehb_cli").joinpath("data", PROTOTYPE).read_text(encoding="utf-8")
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    """Parse TOML text; a syntax error becomes a SpecError with line and column."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{source}: TOML syntax error: {exc}") from None
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """Read a TOML file; unreadable files and syntax errors become SpecErrors."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise SpecError(f"{path}: is a folder, expected a TOML spec file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"{path}: cannot be read: {exc}") from None
+    return parse_toml(text, str(path))
+
+
+def load_spec(path: Path | None = None) -> LoadedSpec:
+    """Load and validate a spec file, or the built-in prototype when ``path`` is None."""
+    prototype = parse_toml(prototype_text(), BUILTIN)
+    if path is None:
+        return LoadedSpec(validate(prototype, BUILTIN), BUILTIN, ())
+    raw = read_toml(path)
+    merged, defaults = merge_with_defaults(raw, prototype)
+    return LoadedSpec(validate(merged, str(path)), str(path), tuple(defaults))
+
+
+def validate(raw: dict[str, Any], source: str) -> Spec:
+    """Validate a raw spec dict; every problem becomes one line of a SpecError."""
+    missing = [name for name in REQUIRED_SECTIONS if name not in raw]
+    if missing:
+        raise SpecError("\n".join(
+            f"{source}: [{name}]: required section missing (fields: {', '.join(_required_fields(name))})"
+            for name in missing))
+    try:
+        return Spec.model_validate(raw)
+    except ValidationError as exc:
+        raise SpecError("\n".join(f"{source}: {line}" for line in format_errors(exc))) from None
+
+
+def _required_fields(section: str) -> list[str]:
+    return [name for name, info in SECTIONS[section].model_fields.items() if info.is_required()]
+
+
+def format_errors(exc: ValidationError) -> list[str]:
+    """One line per validation error: ``section.field: value: what is wrong and expected``."""
+    lines = []
+    for err in exc.errors(include_url=False):
+        loc = tuple(err["loc"])
+        path = ".".join(str(part) for part in loc) or "spec"
+        kind = err["type"]
+        message = err["msg"].removeprefix("Value error, ")
+        description = field_description(loc)
+        if kind == "extra_forbidden":
+            lines.append(_unknown(loc, path))
+        elif kind == "missing":
+            lines.append(f"{path}: missing; expected {description or 'a value'}")
+        elif len(loc) <= 1 and kind == "value_error":
+            lines.append(f"{path}: {message}")
+        else:
+            expected = f" ({description})" if description and kind != "value_error" else ""
+            lines.append(f"{path}: {_show(err.get('input'))}: {message[0].lower()}{message[1:]}{expected}")
+    return lines
+
+
+def _unknown(loc: tuple[Any, ...], path: str) -> str:
+    if len(loc) == 1:
+        options = [name for name in SECTIONS] + ["design"]
+        hint = _did_you_mean(str(loc[0]), options)
+        return f"[{loc[0]}]: unknown section{hint}; sections are {', '.join(options)}"
+    options = list(section_fields(str(loc[0])))
+    hint = _did_you_mean(str(loc[-1]), options)
+    return f"{path}: unknown field{hint}; [{loc[0]}] takes {', '.join(options)}"
+
+
+def _did_you_mean(word: str, options: list[str]) -> str:
+    close = difflib.get_close_matches(word, options, n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def write_toml(path: Path, data: dict[str, Any], *, force: bool = False, header: str = "") -> None:
+    """Write ``data`` as TOML; refuses to overwrite an existing file unless ``force``."""
+    if path.exists() and not force:
+        raise SpecError(f"{path}: exists; not overwritten (use --force to replace it)")
+    text = tomli_w.dumps(_drop_none(data))
+    try:
+        path.write_text(header + text, encoding="utf-8")
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be written: {exc}") from None
+
+
+def _drop_none(value: Any) -> Any:
+    """TOML has no null: omitted keys mean "not given" in a spec."""
+    if isinstance(value, dict):
+        return {k: _drop_none(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list):
+        return [_drop_none(v) for v in value]
+    return value

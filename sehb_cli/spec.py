@@ -1,0 +1,375 @@
+"""The design specification: strict pydantic models of the TOML spec (a public contract).
+
+Every value is a number in SI units or a string with units ("13.6 t", "120 km/h"); both are
+read into SI floats here (gauge pressures in Pa). Section and field names are a public contract:
+extend them, never rename them.
+
+Only ``[vehicle]``, ``[requirements]``, ``[wheel]`` and ``[disc]`` are required. A missing
+optional section, and a missing field of a given section, take the value of the paper's
+prototype (the packaged ``ifas-prototype.toml``, see :func:`merge_with_defaults`), except:
+
+* the bores and rods of ``[support_cylinder]`` and ``[actuator]``: omitted from a section that is
+  given, they are chosen by the sizing engine from the ISO 3320 series;
+* ``[calliper]`` and ``[stiffness]``, whose fields are alternatives: a section given is taken whole;
+* the vehicle, route and wheel data that describe a particular vehicle (never inherited).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+from sehb_cli.units import parse_quantity
+
+
+def _quantity(si: str) -> Any:
+    return BeforeValidator(lambda value: parse_quantity(value, si))
+
+
+Mass = Annotated[float, _quantity("kg")]
+Length = Annotated[float, _quantity("m")]
+Time = Annotated[float, _quantity("s")]
+Speed = Annotated[float, _quantity("m/s")]
+Acceleration = Annotated[float, _quantity("m/s**2")]
+Force = Annotated[float, _quantity("N")]
+Pressure = Annotated[float, _quantity("Pa")]
+Stiffness = Annotated[float, _quantity("N/m")]
+Area = Annotated[float, _quantity("m**2")]
+Volume = Annotated[float, _quantity("m**3")]
+FlowRate = Annotated[float, _quantity("m**3/s")]
+Frequency = Annotated[float, _quantity("Hz")]
+Density = Annotated[float, _quantity("kg/m**3")]
+Viscosity = Annotated[float, _quantity("m**2/s")]
+GainPerForce = Annotated[float, _quantity("1/N")]
+Ratio = Annotated[float, _quantity("1")]
+
+
+class Section(BaseModel):
+    """A spec section: strict (unknown keys are errors), frozen, validated on assignment."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+class Vehicle(Section):
+    """``[vehicle]``: the vehicle the brakes stop."""
+
+    mass: Mass = Field(gt=0, description="Vehicle mass (maximum load) m [kg]")
+    max_speed: Speed = Field(gt=0, description="Maximum speed v0, at which braking starts [m/s]")
+    discs: int = Field(ge=1, strict=True, description="Number of disc brakes sharing the mass n_disc [-]")
+    rotary_inertia_factor: Ratio = Field(
+        ge=1, le=2, description="Rotary inertia of wheels and drives as a factor k_r on the mass [-]")
+    travel: Literal["both", "forward"] = Field(
+        description="Directions of travel the brake must work in: 'both' or 'forward'")
+
+
+class Requirements(Section):
+    """``[requirements]``: what the brake must achieve."""
+
+    stopping_distance: Length = Field(gt=0, description="Maximum stopping distance from max_speed s [m]")
+    response_time: Time = Field(ge=0, description="Equivalent response time t_r of the brake [s]")
+    slope: Ratio = Field(ge=-0.1, le=0.1,
+                         description="Down-gradient s as a fraction, positive descending (0.04 = 4 %) [-]")
+    deceleration: Acceleration | None = Field(
+        default=None, gt=0,
+        description="Design deceleration d [m/s^2]; used as is when given, else the exact value from "
+                    "the stopping distance")
+    adhesion_limit: Ratio | None = Field(default=None, gt=0, le=1,
+                                         description="Wheel-rail adhesion available [-]")
+    max_pressure: Pressure | None = Field(default=None, gt=0,
+                                          description="Highest admissible supporting pressure [Pa]")
+
+
+class Wheel(Section):
+    """``[wheel]``: wheel diameters; new is the force case, worn the sliding-speed case."""
+
+    diameter_new: Length = Field(gt=0, description="Diameter of a new wheel [m]")
+    diameter_worn: Length = Field(gt=0, description="Diameter of a fully worn wheel [m]")
+
+    @model_validator(mode="after")
+    def _worn_not_larger(self) -> Wheel:
+        if self.diameter_worn > self.diameter_new:
+            raise ValueError(f"diameter_worn {self.diameter_worn:g} m is larger than diameter_new "
+                             f"{self.diameter_new:g} m; a worn wheel is smaller")
+        return self
+
+
+class Disc(Section):
+    """``[disc]``: the brake disc."""
+
+    friction_radius: Length = Field(gt=0, description="Mean friction radius of the pads r_f [m]")
+
+
+class Friction(Section):
+    """``[friction]``: friction coefficient range and the state-dependent model, [PTMC07] Sec. 4.2."""
+
+    mu_min: Ratio = Field(gt=0, le=1, description="Lowest friction coefficient in service [-]")
+    mu_max: Ratio = Field(gt=0, le=1, description="Highest friction coefficient in service [-]")
+    model: Literal["constant", "state-dependent"] = Field(
+        description="Friction model for the dynamic commands: 'constant' (mu_min) or 'state-dependent'")
+    intercept_coefficient: float = Field(description="c_a in log10 a = c_a p/p0, Eq. 16 (reconstructed) [-]")
+    exponent_coefficient: float = Field(description="c_b in b = c_b (p/p0)^e_b, Eq. 16 [-]")
+    exponent_power: float = Field(description="e_b in b = c_b (p/p0)^e_b, Eq. 16 [-]")
+    reference_pressure: Pressure = Field(gt=0, description="Reference pad pressure p0 [Pa]")
+    reference_speed: Speed = Field(gt=0, description="Reference sliding speed v0 [m/s]")
+    pressure_min: Pressure = Field(gt=0, description="Lower end of the fit's validity range [Pa]")
+    pressure_max: Pressure = Field(gt=0, description="Upper end of the fit's validity range [Pa]")
+    mu_zero: Ratio = Field(gt=0, le=1, description="Friction coefficient the cubic extrapolation reaches "
+                                                   "at zero pad pressure [-]")
+    speed_clamp: Speed = Field(gt=0, description="Lowest sliding speed used in the power law [m/s]")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Friction:
+        if self.mu_min > self.mu_max:
+            raise ValueError(f"mu_min {self.mu_min:g} is larger than mu_max {self.mu_max:g}")
+        if self.pressure_min >= self.pressure_max:
+            raise ValueError("pressure_min must be below pressure_max")
+        return self
+
+
+class Calliper(Section):
+    """``[calliper]``: the lever; either gear_ratio or support_lever and friction_lever."""
+
+    gear_ratio: Ratio | None = Field(default=None, gt=0,
+                                     description="i_L = F_brake / F_Sup, [PTMC07] Eq. 9 [-]")
+    support_lever: Length | None = Field(default=None, gt=0, description="Lever arm r_sup of the "
+                                                                         "supporting cylinder [m]")
+    friction_lever: Length | None = Field(default=None, gt=0,
+                                          description="Lever arm r_fric of the friction force [m]")
+
+    @model_validator(mode="after")
+    def _one_form(self) -> Calliper:
+        levers = (self.support_lever is not None, self.friction_lever is not None)
+        if self.gear_ratio is not None and any(levers):
+            raise ValueError("give either gear_ratio or support_lever and friction_lever, not both")
+        if self.gear_ratio is None and not all(levers):
+            raise ValueError("give gear_ratio, or both support_lever and friction_lever")
+        return self
+
+    @property
+    def ratio(self) -> float:
+        """The gear ratio i_L, [-] ([PTMC07] Eq. 9: r_sup / r_fric when given as levers)."""
+        if self.gear_ratio is not None:
+            return self.gear_ratio
+        assert self.support_lever is not None and self.friction_lever is not None
+        return self.support_lever / self.friction_lever
+
+
+class _Cylinder(Section):
+    bore: Length | None = Field(default=None, gt=0, description="Piston (bore) diameter [m]; "
+                                                                "chosen from ISO 3320 when omitted")
+    rod: Length | None = Field(default=None, gt=0, description="Piston-rod diameter [m]; chosen "
+                                                               "from ISO 3320 when omitted")
+
+    @model_validator(mode="after")
+    def _rod_in_bore(self) -> _Cylinder:
+        if self.bore is not None and self.rod is not None and self.rod >= self.bore:
+            raise ValueError(f"rod {self.rod * 1e3:g} mm must be smaller than bore {self.bore * 1e3:g} mm")
+        return self
+
+
+class SupportCylinder(_Cylinder):
+    """``[support_cylinder]``: the cylinder that supports the calliper against the bogie."""
+
+    rod_ends: Literal["single", "double"] = Field(
+        description="'single' (differential cylinder) or 'double' (rod through both chambers)")
+    forward_side: Literal["annulus", "bore"] = Field(
+        description="Chamber the friction force pressurises in forward travel (single rod)")
+    breakaway_force: Force = Field(ge=0, description="Breakaway (static friction) force F_fSup [N]")
+    spring_preload: Force = Field(ge=0, description="Preload of the retraction springs F_SpringSup [N]")
+    spring_rate: Stiffness = Field(ge=0, description="Cumulative rate of the retraction springs [N/m]")
+    chamber_volume: Volume = Field(gt=0, description="Oil volume of each chamber in middle position [m^3]")
+
+
+class Actuator(_Cylinder):
+    """``[actuator]``: the brake actuator (differential cylinder pressing the pads)."""
+
+    stroke: Length = Field(gt=0, description="Piston stroke [m]")
+    breakaway_force: Force = Field(ge=0, description="Breakaway (static friction) force F_fBA [N]")
+    spring_force: Force = Field(ge=0, description="Spring force in middle position F_SpringBA [N]")
+    spring_rate: Stiffness = Field(ge=0, description="Spring rate [N/m]")
+    clearance: Length = Field(ge=0, description="Clearance between pads and disc when released [m]")
+    counter_pressure: Pressure = Field(
+        ge=0, description="Pressure difference dp_BA acting on the rod area against the spring, "
+                          "[PTMC07] Eq. 10 [Pa]")
+
+    @model_validator(mode="after")
+    def _stroke_covers_clearance(self) -> Actuator:
+        if self.clearance >= self.stroke:
+            raise ValueError(f"clearance {self.clearance * 1e3:g} mm must be smaller than stroke "
+                             f"{self.stroke * 1e3:g} mm")
+        return self
+
+
+class Pads(Section):
+    """``[pads]``: one brake pad (the calliper has two)."""
+
+    area: Area = Field(gt=0, description="Friction surface of one pad A_pad [m^2]")
+    thickness: Length = Field(gt=0, description="Lining thickness h_pad [m]")
+    lining_modulus: Pressure = Field(gt=0, description="Compression modulus of the lining E_lin [Pa]")
+
+
+class StiffnessSection(Section):
+    """``[stiffness]``: calliper and disc, as one value or as two in series."""
+
+    calliper_and_disc: Stiffness | None = Field(default=None, gt=0,
+                                                description="Calliper and disc together c_cd [N/m]")
+    calliper: Stiffness | None = Field(default=None, gt=0, description="Calliper c_cal [N/m]")
+    disc: Stiffness | None = Field(default=None, gt=0, description="Disc c_disc [N/m]")
+
+    @model_validator(mode="after")
+    def _one_form(self) -> StiffnessSection:
+        parts = (self.calliper is not None, self.disc is not None)
+        if self.calliper_and_disc is not None and any(parts):
+            raise ValueError("give either calliper_and_disc or calliper and disc, not both")
+        if self.calliper_and_disc is None and not all(parts):
+            raise ValueError("give calliper_and_disc, or both calliper and disc")
+        return self
+
+    @property
+    def combined(self) -> float:
+        """Stiffness of calliper and disc in series, [N/m]."""
+        if self.calliper_and_disc is not None:
+            return self.calliper_and_disc
+        assert self.calliper is not None and self.disc is not None
+        return 1.0 / (1.0 / self.calliper + 1.0 / self.disc)
+
+
+class Valve(Section):
+    """``[valve]``: the zero-overlap 4/3 control valve, [PTMC07] Sec. 4.1."""
+
+    nominal_flow: FlowRate = Field(gt=0, description="Rated flow at the rated pressure drop [m^3/s]")
+    nominal_pressure_drop: Pressure = Field(gt=0, description="Pressure drop of the rating [Pa]")
+    rating: Literal["per_edge", "per_valve"] = Field(
+        description="Whether the rated drop is over one metering edge or over the valve (two edges)")
+    natural_frequency: Frequency = Field(gt=0, description="Natural frequency of the spool [Hz]")
+    damping: Ratio = Field(gt=0, description="Damping ratio of the spool [-]")
+
+
+class Accumulators(Section):
+    """``[accumulators]``: high-pressure piston accumulator and low-pressure expansion tank."""
+
+    high_pressure_capacity: Volume = Field(gt=0, description="Storage capacity (piston stroke volume) [m^3]")
+    high_pressure_gas_volume: Volume = Field(gt=0, description="Gas volume when empty [m^3]")
+    high_pressure_precharge: Pressure = Field(ge=0, description="Gas precharge pressure (gauge) [Pa]")
+    low_pressure_capacity: Volume = Field(gt=0, description="Storage capacity of the expansion tank [m^3]")
+    low_pressure_gas_volume: Volume = Field(gt=0, description="Gas volume when empty [m^3]")
+    low_pressure_precharge: Pressure = Field(ge=0, description="Gas precharge pressure (gauge) [Pa]")
+    polytropic_exponent: Ratio = Field(ge=1, le=1.67, description="Polytropic exponent of the gas [-]")
+
+    @model_validator(mode="after")
+    def _gas_exceeds_capacity(self) -> Accumulators:
+        for side in ("high_pressure", "low_pressure"):
+            if getattr(self, f"{side}_gas_volume") <= getattr(self, f"{side}_capacity"):
+                raise ValueError(f"{side}_gas_volume must exceed {side}_capacity (the gas would be "
+                                 "compressed to nothing)")
+        return self
+
+
+class Fluid(Section):
+    """``[fluid]``: the hydraulic fluid (HLP 46 in the paper)."""
+
+    density: Density = Field(gt=0, description="Density [kg/m^3]")
+    kinematic_viscosity: Viscosity = Field(gt=0, description="Kinematic viscosity [m^2/s]")
+    bulk_modulus: Pressure = Field(gt=0, description="Bulk modulus of the air-free oil [Pa]")
+    air_content: Ratio = Field(ge=0, lt=0.2, description="Undissolved air by volume at atmospheric "
+                                                          "pressure [-]")
+    atmospheric_pressure: Pressure = Field(gt=0, description="Absolute ambient pressure [Pa]")
+
+
+class Controller(Section):
+    """``[controller]``: the force controller, [PTMC07] Sec. 5."""
+
+    type: Literal["P"] = Field(description="Controller type; 'P' (proportional) as in the paper")
+    gain: GainPerForce = Field(gt=0, description="Valve opening (fraction of y_max) per N of supporting "
+                                                 "force error K_R [1/N]")
+
+
+class Spec(BaseModel):
+    """A complete, resolved SEHB specification (after :func:`merge_with_defaults`)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    vehicle: Vehicle
+    requirements: Requirements
+    wheel: Wheel
+    disc: Disc
+    friction: Friction
+    calliper: Calliper
+    support_cylinder: SupportCylinder
+    actuator: Actuator
+    pads: Pads
+    stiffness: StiffnessSection
+    valve: Valve
+    accumulators: Accumulators
+    fluid: Fluid
+    controller: Controller
+    design: dict[str, Any] | None = Field(
+        default=None, description="Derived design written by 'sehb size -o'; ignored on input")
+
+    @model_validator(mode="after")
+    def _geometry(self) -> Spec:
+        if 2.0 * self.disc.friction_radius >= self.wheel.diameter_worn:
+            raise ValueError(f"disc.friction_radius {self.disc.friction_radius * 1e3:g} mm does not fit "
+                             f"inside the worn wheel (diameter {self.wheel.diameter_worn * 1e3:g} mm)")
+        return self
+
+
+SECTIONS: dict[str, type[Section]] = {
+    name: info.annotation  # type: ignore[misc]
+    for name, info in Spec.model_fields.items() if name != "design"
+}
+REQUIRED_SECTIONS = ("vehicle", "requirements", "wheel", "disc")
+WHOLE_SECTIONS = ("calliper", "stiffness")
+"""Sections whose fields are alternatives: given, they are taken whole, without defaults."""
+CHOSEN_FIELDS = {"support_cylinder": ("bore", "rod"), "actuator": ("bore", "rod")}
+"""Fields chosen by the sizing engine (ISO 3320) when omitted from a section that is given."""
+NOT_INHERITED = {
+    "vehicle": ("mass", "max_speed", "discs"),
+    "requirements": ("stopping_distance", "deceleration", "adhesion_limit", "max_pressure"),
+    "wheel": ("diameter_new", "diameter_worn"),
+    "disc": ("friction_radius",),
+}
+"""Fields that describe one vehicle and route: never taken from the prototype."""
+
+
+def merge_with_defaults(user: dict[str, Any], prototype: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """Fill a user's raw spec from the prototype's; returns the merged dict and the defaulted paths.
+
+    Unknown sections and keys are kept, so that validation reports them by name.
+    """
+    merged: dict[str, Any] = {}
+    defaults: list[str] = []
+    for name, value in user.items():
+        merged[name] = dict(value) if isinstance(value, dict) else value
+    for name in SECTIONS:
+        base = prototype.get(name, {})
+        if name not in user:
+            if name in REQUIRED_SECTIONS:
+                continue  # reported as missing by validation
+            merged[name] = dict(base)
+            defaults.extend(f"{name}.{key}" for key in base)
+            continue
+        section = merged[name]
+        if not isinstance(section, dict) or name in WHOLE_SECTIONS:
+            continue
+        skip = set(NOT_INHERITED.get(name, ())) | set(CHOSEN_FIELDS.get(name, ()))
+        for key, value in base.items():
+            if key not in section and key not in skip:
+                section[key] = value
+                defaults.append(f"{name}.{key}")
+    return merged, defaults
+
+
+def field_description(path: tuple[Any, ...]) -> str | None:
+    """The description of the field at ``path`` ("vehicle", "mass"), if it is a known field."""
+    if len(path) < 2 or path[0] not in SECTIONS:
+        return None
+    info = SECTIONS[str(path[0])].model_fields.get(str(path[1]))
+    return info.description if info else None
+
+
+def section_fields(name: str) -> tuple[str, ...]:
+    """The field names of a section (for "did you mean" hints)."""
+    model = SECTIONS.get(name)
+    return tuple(model.model_fields) if model else ()
