@@ -14,6 +14,7 @@ from pydantic import ValidationError
 
 from sehb_cli.errors import SpecError
 from sehb_cli.spec import (
+    NOT_INHERITED,
     REQUIRED_SECTIONS,
     SECTIONS,
     Spec,
@@ -33,6 +34,9 @@ class LoadedSpec:
     spec: Spec
     source: str
     defaults: tuple[str, ...]
+    """Paths ("valve.damping") of the values taken from the prototype."""
+    default_sections: tuple[str, ...] = ()
+    """Optional sections the spec omits, taken whole from the prototype."""
 
 
 def prototype_text() -> str:
@@ -68,16 +72,20 @@ def load_spec(path: Path | None = None) -> LoadedSpec:
         return LoadedSpec(validate(prototype, BUILTIN), BUILTIN, ())
     raw = read_toml(path)
     merged, defaults = merge_with_defaults(raw, prototype)
-    return LoadedSpec(validate(merged, str(path)), str(path), tuple(defaults))
+    whole = tuple(name for name in SECTIONS if name not in raw and name not in REQUIRED_SECTIONS)
+    return LoadedSpec(validate(merged, str(path)), str(path), tuple(defaults), whole)
 
 
 def validate(raw: dict[str, Any], source: str) -> Spec:
     """Validate a raw spec dict; every problem becomes one line of a SpecError."""
-    missing = [name for name in REQUIRED_SECTIONS if name not in raw]
-    if missing:
-        raise SpecError("\n".join(
-            f"{source}: [{name}]: required section missing (fields: {', '.join(_required_fields(name))})"
-            for name in missing))
+    lines = [
+        f"[{name}]: required section missing (fields: {', '.join(_required_fields(name))})"
+        for name in REQUIRED_SECTIONS
+        if name not in raw
+    ]
+    if lines:  # report unknown sections too: a misspelt header is the usual cause
+        lines += [_unknown((name,), name) for name in raw if name not in SECTIONS and name != "design"]
+        raise SpecError("\n".join(f"{source}: {line}" for line in lines))
     try:
         return Spec.model_validate(raw)
     except ValidationError as exc:
@@ -85,14 +93,31 @@ def validate(raw: dict[str, Any], source: str) -> Spec:
 
 
 def _required_fields(section: str) -> list[str]:
-    return [name for name, info in SECTIONS[section].model_fields.items() if info.is_required()]
+    """Fields a user must give in a required section (the rest come from the prototype)."""
+    return [
+        name
+        for name, info in SECTIONS[section].model_fields.items()
+        if info.is_required() and name in NOT_INHERITED.get(section, ())
+    ]
 
 
 def format_errors(exc: ValidationError) -> list[str]:
     """One line per validation error: ``section.field: value: what is wrong and expected``."""
     lines = []
-    for err in exc.errors(include_url=False):
+    errors = exc.errors(include_url=False)
+    # a misspelt key shows as an unknown field and a missing one: say it once, at the misspelling
+    suggested = {
+        (*err["loc"][:-1], hint)
+        for err in errors
+        if err["type"] == "extra_forbidden" and len(err["loc"]) == 2
+        for hint in difflib.get_close_matches(
+            str(err["loc"][-1]), list(section_fields(str(err["loc"][0]))), n=1
+        )
+    }
+    for err in errors:
         loc = tuple(err["loc"])
+        if err["type"] == "missing" and loc in suggested:
+            continue
         path = ".".join(str(part) for part in loc) or "spec"
         kind = err["type"]
         message = err["msg"].removeprefix("Value error, ")
@@ -100,8 +125,8 @@ def format_errors(exc: ValidationError) -> list[str]:
         if kind == "extra_forbidden":
             lines.append(_unknown(loc, path))
         elif kind == "missing":
-            lines.append(f"{path}: missing; expected {description or 'a value'}")
-        elif len(loc) <= 1 and kind == "value_error":
+            lines.append(f"{path}: missing ({description or 'a value is required'})")
+        elif kind == "value_error":  # our own messages already quote the value
             lines.append(f"{path}: {message}")
         else:
             expected = f" ({description})" if description and kind != "value_error" else ""

@@ -84,8 +84,13 @@ class SizingResult:
         """The JSON document of ``sehb size --json`` (a public contract)."""
         return {
             "quantities": {
-                q.name: {"value": q.value, "unit": q.unit, "source": q.source, "label": q.label,
-                         "group": q.group}
+                q.name: {
+                    "value": q.value,
+                    "unit": q.unit,
+                    "source": q.source,
+                    "label": q.label,
+                    "group": q.group,
+                }
                 for q in self.quantities.values()
             },
             "checks": [asdict(c) for c in self.checks],
@@ -103,6 +108,7 @@ def spec_to_dict(spec: Spec) -> dict[str, Any]:
 
 
 # --- resolution of the cylinders -------------------------------------------------------------------
+
 
 def _sides(spec: Spec) -> tuple[str, ...]:
     """Supporting-cylinder sides that carry the supporting force in service ([NOTES] 1)."""
@@ -142,23 +148,35 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
     sup_bore, sup_rod = sup.bore, sup.rod
     if sup_bore is None:
         if spec.requirements.max_pressure is None:
-            raise SpecError("support_cylinder.bore: omitted, and requirements.max_pressure is not given; "
-                            "give a bore, or the pressure limit to choose one by")
+            raise SpecError(
+                "support_cylinder.bore: omitted, and requirements.max_pressure is not given; "
+                "give a bore, or the pressure limit to choose one by"
+            )
         bore = iso3320.smallest_bore(lambda b: support_ok(b, sup_rod or iso3320.rod_for_bore(b)))
         if bore is None:
-            raise SpecError(f"support_cylinder.bore: no ISO 3320 bore keeps the supporting pressure under "
-                            f"{spec.requirements.max_pressure / 1e5:g} bar")
+            raise SpecError(
+                f"support_cylinder.bore: no ISO 3320 bore keeps the supporting pressure under "
+                f"{spec.requirements.max_pressure / 1e5:g} bar"
+            )
         sup_bore = bore
-        choices.append(Choice("support_cylinder.bore", bore, "m",
-                              f"smallest ISO 3320 bore with supporting pressure <= "
-                              f"{spec.requirements.max_pressure / 1e5:g} bar"))
+        choices.append(
+            Choice(
+                "support_cylinder.bore",
+                bore,
+                "m",
+                f"smallest ISO 3320 bore with supporting pressure <= "
+                f"{spec.requirements.max_pressure / 1e5:g} bar",
+            )
+        )
     if sup_rod is None:
         sup_rod = iso3320.rod_for_bore(sup_bore)
-        choices.append(Choice("support_cylinder.rod", sup_rod, "m",
-                              f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore"))
+        choices.append(
+            Choice("support_cylinder.rod", sup_rod, "m", f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore")
+        )
     if sup_rod >= sup_bore:
-        raise SpecError(f"support_cylinder.rod: {sup_rod * 1e3:g} mm must be smaller than the bore "
-                        f"{sup_bore * 1e3:g} mm")
+        raise SpecError(
+            f"support_cylinder.rod: {sup_rod * 1e3:g} mm must be smaller than the bore {sup_bore * 1e3:g} mm"
+        )
 
     areas = _support_areas(sup_bore, sup_rod, sup.rod_ends)
     act_bore, act_rod = act.bore, act.rod
@@ -166,25 +184,36 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
         ratio = spec.calliper.ratio
         mu_min = spec.friction.mu_min
         bore = iso3320.smallest_bore(
-            lambda b: all(brake.mu_required(ratio, areas[s], brake.circle_area(b)) <= mu_min for s in sides)
-            and (act_rod is None or act_rod < b))
+            lambda b: (
+                all(brake.mu_required(ratio, areas[s], brake.circle_area(b)) <= mu_min for s in sides)
+                and (act_rod is None or act_rod < b)
+            )
+        )
         if bore is None:
-            raise SpecError("actuator.bore: no ISO 3320 bore meets the self-energisation precondition "
-                            f"at mu_min = {mu_min:g}")
+            raise SpecError(
+                "actuator.bore: no ISO 3320 bore meets the self-energisation precondition "
+                f"at mu_min = {mu_min:g}"
+            )
         act_bore = bore
-        choices.append(Choice("actuator.bore", bore, "m",
-                              f"smallest ISO 3320 bore meeting Eq. 1 at mu_min = {mu_min:g}"))
+        choices.append(
+            Choice("actuator.bore", bore, "m", f"smallest ISO 3320 bore meeting Eq. 1 at mu_min = {mu_min:g}")
+        )
     if act_rod is None:
         act_rod = iso3320.rod_for_bore(act_bore)
-        choices.append(Choice("actuator.rod", act_rod, "m", f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore"))
+        choices.append(
+            Choice("actuator.rod", act_rod, "m", f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore")
+        )
     if act_rod >= act_bore:
-        raise SpecError(f"actuator.rod: {act_rod * 1e3:g} mm must be smaller than the bore "
-                        f"{act_bore * 1e3:g} mm")
+        raise SpecError(
+            f"actuator.rod: {act_rod * 1e3:g} mm must be smaller than the bore {act_bore * 1e3:g} mm"
+        )
 
-    resolved = spec.model_copy(update={
-        "support_cylinder": sup.model_copy(update={"bore": sup_bore, "rod": sup_rod}),
-        "actuator": act.model_copy(update={"bore": act_bore, "rod": act_rod}),
-    })
+    resolved = spec.model_copy(
+        update={
+            "support_cylinder": sup.model_copy(update={"bore": sup_bore, "rod": sup_rod}),
+            "actuator": act.model_copy(update={"bore": act_bore, "rod": act_rod}),
+        }
+    )
     return resolved, tuple(choices)
 
 
@@ -192,8 +221,9 @@ def deceleration(spec: Spec) -> tuple[float, float]:
     """(design deceleration, deceleration the stopping distance needs), [m/s^2]."""
     req, veh = spec.requirements, spec.vehicle
     try:
-        needed = brake.deceleration_from_stopping_distance(veh.max_speed, req.stopping_distance,
-                                                           req.response_time)
+        needed = brake.deceleration_from_stopping_distance(
+            veh.max_speed, req.stopping_distance, req.response_time
+        )
     except ValueError as exc:
         raise SpecError(f"requirements.stopping_distance: {exc}") from None
     return (req.deceleration if req.deceleration is not None else needed), needed
@@ -203,11 +233,13 @@ def _support_force(spec: Spec) -> float:
     d, _ = deceleration(spec)
     veh = spec.vehicle
     f_d = brake.retardation_force(veh.mass, veh.discs, veh.rotary_inertia_factor, d, spec.requirements.slope)
-    return brake.support_force(brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius),
-                               spec.calliper.ratio)
+    return brake.support_force(
+        brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius), spec.calliper.ratio
+    )
 
 
 # --- the sizing chain ------------------------------------------------------------------------------
+
 
 def size(spec: Spec) -> SizingResult:
     """Size the brake: every quantity of the chain and every design check ([PTMC07] Sec. 4)."""
@@ -223,158 +255,372 @@ def size(spec: Spec) -> SizingResult:
         out[name] = Quantity(name, float(value), unit, source, label, group)
         return float(value)
 
-    def check(name: str, value: float, relation: str, limit: float, unit: str, description: str,
-              source: str) -> None:
+    def check(
+        name: str, value: float, relation: str, limit: float, unit: str, description: str, source: str
+    ) -> None:
         if relation == "<=":
             margin = limit / value if value > 0 else float("inf")
         else:
             margin = value / limit if limit > 0 else float("inf")
-        checks.append(Check(name, bool(margin >= 1.0), float(value), float(limit), float(margin), unit,
-                            relation, description, source))
+        checks.append(
+            Check(
+                name,
+                bool(margin >= 1.0),
+                float(value),
+                float(limit),
+                float(margin),
+                unit,
+                relation,
+                description,
+                source,
+            )
+        )
 
     # requirements: deceleration, adhesion, energy
     g = "requirements"
     d, d_needed = deceleration(spec)
-    q("deceleration_required", d_needed, "m/s^2", "NOTES 1: v0^2 / (2 (s - v0 t_r))",
-      "Deceleration for the stopping distance", g)
-    q("deceleration", d, "m/s^2", "requirements.deceleration" if req.deceleration is not None else "= required",
-      "Design deceleration", g)
-    braking_distance = q("braking_distance", veh.max_speed**2 / (2 * d), "m", "v0^2 / (2 d)",
-                         "Braking distance at the design deceleration", g)
-    stop = q("stopping_distance", veh.max_speed * req.response_time + braking_distance, "m",
-             "v0 t_r + v0^2 / (2 d)", "Stopping distance at the design deceleration", g)
-    adhesion = q("adhesion_demand", brake.adhesion_demand(d, req.slope), "1", "NOTES 1: (d + s g) / g",
-                 "Adhesion demand on the gradient", g)
-    e_kin = q("kinetic_energy_per_disc",
-              brake.kinetic_energy_per_disc(veh.mass, veh.discs, veh.rotary_inertia_factor, veh.max_speed),
-              "J", "NOTES 1: k_r m v0^2 / (2 n)", "Kinetic energy per disc", g)
-    q("energy_per_disc", e_kin + brake.gradient_energy_per_disc(veh.mass, veh.discs, req.slope,
-                                                                braking_distance),
-      "J", "NOTES 1: kinetic + m g s x / n", "Energy per disc (with the gradient share)", g)
+    q("deceleration_required", d_needed, "m/s^2", "NOTES 1", "Deceleration for the stopping distance", g)
+    q(
+        "deceleration",
+        d,
+        "m/s^2",
+        "spec" if req.deceleration is not None else "NOTES 1",
+        "Design deceleration",
+        g,
+    )
+    braking_distance = q(
+        "braking_distance",
+        veh.max_speed**2 / (2 * d),
+        "m",
+        "kinematics",
+        "Braking distance at the design deceleration",
+        g,
+    )
+    stop = q(
+        "stopping_distance",
+        veh.max_speed * req.response_time + braking_distance,
+        "m",
+        "kinematics",
+        "Stopping distance at the design deceleration",
+        g,
+    )
+    adhesion = q(
+        "adhesion_demand",
+        brake.adhesion_demand(d, req.slope),
+        "1",
+        "NOTES 1",
+        "Adhesion demand on the gradient",
+        g,
+    )
+    e_kin = q(
+        "kinetic_energy_per_disc",
+        brake.kinetic_energy_per_disc(veh.mass, veh.discs, veh.rotary_inertia_factor, veh.max_speed),
+        "J",
+        "NOTES 1",
+        "Kinetic energy per disc",
+        g,
+    )
+    q(
+        "energy_per_disc",
+        e_kin + brake.gradient_energy_per_disc(veh.mass, veh.discs, req.slope, braking_distance),
+        "J",
+        "NOTES 1",
+        "Energy per disc (with the gradient share)",
+        g,
+    )
 
     # forces
     g = "forces"
-    f_d = q("retardation_force",
-            brake.retardation_force(veh.mass, veh.discs, veh.rotary_inertia_factor, d, req.slope),
-            "N", "Eq. 7", "Retardation force per disc", g)
-    f_brake = q("friction_force", brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius),
-                "N", "Eq. 8", "Friction force, new wheel", g)
-    q("friction_force_worn", brake.friction_force(f_d, spec.wheel.diameter_worn, spec.disc.friction_radius),
-      "N", "Eq. 8", "Friction force, worn wheel", g)
+    f_d = q(
+        "retardation_force",
+        brake.retardation_force(veh.mass, veh.discs, veh.rotary_inertia_factor, d, req.slope),
+        "N",
+        "Eq. 7",
+        "Retardation force per disc",
+        g,
+    )
+    f_brake = q(
+        "friction_force",
+        brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius),
+        "N",
+        "Eq. 8",
+        "Friction force, new wheel",
+        g,
+    )
+    q(
+        "friction_force_worn",
+        brake.friction_force(f_d, spec.wheel.diameter_worn, spec.disc.friction_radius),
+        "N",
+        "Eq. 8",
+        "Friction force, worn wheel",
+        g,
+    )
     ratio = q("gear_ratio", spec.calliper.ratio, "1", "Eq. 9", "Gear ratio i_L", g)
     f_sup = q("support_force", brake.support_force(f_brake, ratio), "N", "Eq. 2, 9", "Supporting force", g)
-    f_n_max = q("normal_force_max", brake.normal_force(f_brake, fr.mu_min), "N", "Sec. 3: F_brake / (2 mu_min)",
-                "Normal force at mu_min", g)
-    f_n_min = q("normal_force_min", brake.normal_force(f_brake, fr.mu_max), "N", "Sec. 3: F_brake / (2 mu_max)",
-                "Normal force at mu_max", g)
-    q("peak_power_per_disc", f_d * veh.max_speed, "W", "NOTES 1: F_d v0", "Peak braking power per disc", g)
+    f_n_max = q(
+        "normal_force_max", brake.normal_force(f_brake, fr.mu_min), "N", "Sec. 3", "Normal force at mu_min", g
+    )
+    f_n_min = q(
+        "normal_force_min", brake.normal_force(f_brake, fr.mu_max), "N", "Sec. 3", "Normal force at mu_max", g
+    )
+    q("peak_power_per_disc", f_d * veh.max_speed, "W", "NOTES 1", "Peak braking power per disc", g)
 
     # hydraulics
     g = "hydraulics"
     areas = _support_areas(sup.bore, sup.rod, sup.rod_ends)
-    q("support_area_annulus", areas["annulus"], "m^2", "pi (D^2 - d^2) / 4", "Supporting cylinder, annulus", g)
-    q("support_area_bore", areas["bore"], "m^2",
-      "pi D^2 / 4" if sup.rod_ends == "single" else "double rod: annulus",
-      "Supporting cylinder, bore side", g)
-    a_ba = q("actuator_area_bore", brake.circle_area(act.bore), "m^2", "pi D^2 / 4", "Actuator, piston face", g)
-    a_ring = q("actuator_area_annulus", brake.annulus_area(act.bore, act.rod), "m^2", "pi (D^2 - d^2) / 4",
-               "Actuator, ring side", g)
+    q("support_area_annulus", areas["annulus"], "m^2", "geometry", "Supporting cylinder, annulus", g)
+    q("support_area_bore", areas["bore"], "m^2", "geometry", "Supporting cylinder, bore side", g)
+    a_ba = q("actuator_area_bore", brake.circle_area(act.bore), "m^2", "geometry", "Actuator, piston face", g)
+    a_ring = q(
+        "actuator_area_annulus",
+        brake.annulus_area(act.bore, act.rod),
+        "m^2",
+        "geometry",
+        "Actuator, ring side",
+        g,
+    )
     p_side = {s: f_sup / a for s, a in areas.items()}
-    q("support_pressure_annulus", p_side["annulus"], "Pa", "F_Sup / A_annulus", "Supporting pressure, annulus", g)
-    q("support_pressure_bore", p_side["bore"], "Pa", "F_Sup / A_bore", "Supporting pressure, bore side", g)
+    q("support_pressure_annulus", p_side["annulus"], "Pa", "Sec. 4.1", "Supporting pressure, annulus", g)
+    q("support_pressure_bore", p_side["bore"], "Pa", "Sec. 4.1", "Supporting pressure, bore side", g)
     sides = _sides(spec)
-    p_max = q("support_pressure_max", max(p_side[s] for s in sides), "Pa", "Sec. 4.1: max over the loaded sides",
-              "Highest supporting pressure", g)
-    q("actuator_pressure_mu_min", f_n_max / a_ba, "Pa", "Eq. 1: F_N / A_BA", "Actuator pressure at mu_min", g)
-    q("actuator_pressure_mu_max", f_n_min / a_ba, "Pa", "Eq. 1: F_N / A_BA", "Actuator pressure at mu_max", g)
+    p_max = q(
+        "support_pressure_max",
+        max(p_side[s] for s in sides),
+        "Pa",
+        "Sec. 4.1",
+        "Highest supporting pressure",
+        g,
+    )
+    q("actuator_pressure_mu_min", f_n_max / a_ba, "Pa", "Eq. 1", "Actuator pressure at mu_min", g)
+    q("actuator_pressure_mu_max", f_n_min / a_ba, "Pa", "Eq. 1", "Actuator pressure at mu_max", g)
     mu_req = {s: brake.mu_required(ratio, areas[s], a_ba) for s in areas}
-    q("mu_required_annulus", mu_req["annulus"], "1", "Eq. 1: i_L A_Sup / (2 A_BA)",
-      "Self-energisation needs mu >=, annulus", g)
-    q("mu_required_bore", mu_req["bore"], "1", "Eq. 1: i_L A_Sup / (2 A_BA)",
-      "Self-energisation needs mu >=, bore side", g)
+    q("mu_required_annulus", mu_req["annulus"], "1", "Eq. 1", "Self-energisation needs mu >=, annulus", g)
+    q("mu_required_bore", mu_req["bore"], "1", "Eq. 1", "Self-energisation needs mu >=, bore side", g)
     governing = max(sides, key=lambda s: mu_req[s])
-    q("self_energisation_factor_min", brake.self_energisation_factor(fr.mu_min, ratio, areas[governing], a_ba),
-      "1", "Eq. 5: 2 mu A_BA / (i_L A_Sup)", "Self-energisation factor at mu_min", g)
-    q("self_energisation_factor_max", brake.self_energisation_factor(fr.mu_max, ratio, areas[governing], a_ba),
-      "1", "Eq. 5: 2 mu A_BA / (i_L A_Sup)", "Self-energisation factor at mu_max", g)
+    q(
+        "self_energisation_factor_min",
+        brake.self_energisation_factor(fr.mu_min, ratio, areas[governing], a_ba),
+        "1",
+        "Eq. 5",
+        "Self-energisation factor at mu_min",
+        g,
+    )
+    q(
+        "self_energisation_factor_max",
+        brake.self_energisation_factor(fr.mu_max, ratio, areas[governing], a_ba),
+        "1",
+        "Eq. 5",
+        "Self-energisation factor at mu_max",
+        g,
+    )
 
     # mechanics: stiffness chain, strokes, springs, volumes
     g = "mechanics"
-    c_pad = q("pad_stiffness", brake.pad_stiffness(spec.pads.lining_modulus, spec.pads.area, spec.pads.thickness),
-              "N/m", "Eq. 12", "Pad stiffness", g)
-    c_cd = q("calliper_and_disc_stiffness", spec.stiffness.combined, "N/m", "input",
-             "Calliper and disc stiffness", g)
+    c_pad = q(
+        "pad_stiffness",
+        brake.pad_stiffness(spec.pads.lining_modulus, spec.pads.area, spec.pads.thickness),
+        "N/m",
+        "Eq. 12",
+        "Pad stiffness",
+        g,
+    )
+    c_cd = q(
+        "calliper_and_disc_stiffness",
+        spec.stiffness.combined,
+        "N/m",
+        "spec",
+        "Calliper and disc stiffness",
+        g,
+    )
     c_tot = q("total_stiffness", brake.total_stiffness(c_pad, c_cd), "N/m", "Eq. 13", "Total stiffness", g)
-    deflection = q("elastic_deflection", f_n_max / c_tot, "m", "F_N / c_tot", "Elastic deflection at mu_min", g)
-    stroke = q("actuator_stroke_per_braking", act.clearance + deflection, "m", "clearance + F_N / c_tot",
-               "Actuator stroke per braking", g)
-    v_act = q("actuator_oil_volume", stroke * a_ba, "m^3", "stroke A_BA", "Actuator oil volume per braking", g)
-    v_sup = q("support_oil_volume", v_act + acc.high_pressure_capacity, "m^3",
-              "actuator volume + HP accumulator capacity", "Oil drawn from a supporting chamber", g)
+    deflection = q("elastic_deflection", f_n_max / c_tot, "m", "Eq. 13", "Elastic deflection at mu_min", g)
+    stroke = q(
+        "actuator_stroke_per_braking",
+        act.clearance + deflection,
+        "m",
+        "Eq. 13",
+        "Actuator stroke per braking",
+        g,
+    )
+    v_act = q("actuator_oil_volume", stroke * a_ba, "m^3", "NOTES 1", "Actuator oil volume per braking", g)
+    v_sup = q(
+        "support_oil_volume",
+        v_act + acc.high_pressure_capacity,
+        "m^3",
+        "NOTES 1",
+        "Oil per braking, supporting chamber",
+        g,
+    )
     a_small = min(areas[s] for s in sides)
-    q("support_stroke", v_sup / a_small, "m", "volume / A_Sup", "Supporting-piston stroke per braking", g)
-    f_dp = q("actuator_pressure_force", brake.pressure_force(act.counter_pressure, act.rod), "N", "Eq. 10",
-             "Counter-pressure force on the actuator", g)
-    f_spring_req = q("actuator_spring_force_required",
-                     brake.actuator_spring_force_moment_balance(f_dp, act.breakaway_force, sup.breakaway_force,
-                                                                sup.spring_preload, ratio, fr.mu_min),
-                     "N", "Eq. 11 (moment balance, NOTES 1)", "Actuator spring force required", g)
-    q("actuator_spring_force_printed",
-      brake.actuator_spring_force_printed(f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload,
-                                          fr.mu_min),
-      "N", "Eq. 11 as printed (2 mu^2)", "Actuator spring force, Eq. 11 as printed", g)
-    retraction = q("accumulator_retraction_stroke", acc.high_pressure_capacity / a_ring, "m",
-                   "V_HP / A_ring", "Retraction stroke from the HP accumulator", g)
-    q("accumulator_retraction_stroke_rod_area", acc.high_pressure_capacity / brake.circle_area(act.rod), "m",
-      "V_HP / A_rod (the paper's '> 3.5 mm')", "Same, on the rod area", g)
-    p_pad_max = q("pad_pressure_max", f_n_max / spec.pads.area, "Pa", "F_N / A_pad at mu_min",
-                  "Pad pressure at mu_min", g)
-    p_pad_min = q("pad_pressure_min", f_n_min / spec.pads.area, "Pa", "F_N / A_pad at mu_max",
-                  "Pad pressure at mu_max", g)
-    v_slide = q("sliding_speed", brake.sliding_speed(veh.max_speed, spec.wheel.diameter_new, spec.disc.friction_radius),
-                "m/s", "v0 2 r_f / d_wheel", "Sliding speed, new wheel", g)
-    v_slide_worn = q("sliding_speed_worn",
-                     brake.sliding_speed(veh.max_speed, spec.wheel.diameter_worn, spec.disc.friction_radius),
-                     "m/s", "v0 2 r_f / d_wheel", "Sliding speed, worn wheel", g)
+    q("support_stroke", v_sup / a_small, "m", "NOTES 1", "Supporting-piston stroke per braking", g)
+    f_dp = q(
+        "actuator_pressure_force",
+        brake.pressure_force(act.counter_pressure, act.rod),
+        "N",
+        "Eq. 10",
+        "Counter-pressure force on the actuator",
+        g,
+    )
+    f_spring_req = q(
+        "actuator_spring_force_required",
+        brake.actuator_spring_force_moment_balance(
+            f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload, ratio, fr.mu_min
+        ),
+        "N",
+        "Eq. 11, NOTES 1",
+        "Actuator spring force required",
+        g,
+    )
+    q(
+        "actuator_spring_force_printed",
+        brake.actuator_spring_force_printed(
+            f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload, fr.mu_min
+        ),
+        "N",
+        "Eq. 11",
+        "Actuator spring force, as printed",
+        g,
+    )
+    retraction = q(
+        "accumulator_retraction_stroke",
+        acc.high_pressure_capacity / a_ring,
+        "m",
+        "NOTES 1",
+        "Retraction stroke from the HP accumulator",
+        g,
+    )
+    q(
+        "accumulator_retraction_stroke_rod_area",
+        acc.high_pressure_capacity / brake.circle_area(act.rod),
+        "m",
+        "NOTES 1",
+        "Same on the rod area (paper: > 3.5 mm)",
+        g,
+    )
+    p_pad_max = q("pad_pressure_max", f_n_max / spec.pads.area, "Pa", "NOTES 1", "Pad pressure at mu_min", g)
+    p_pad_min = q("pad_pressure_min", f_n_min / spec.pads.area, "Pa", "NOTES 1", "Pad pressure at mu_max", g)
+    v_slide = q(
+        "sliding_speed",
+        brake.sliding_speed(veh.max_speed, spec.wheel.diameter_new, spec.disc.friction_radius),
+        "m/s",
+        "NOTES 1",
+        "Sliding speed, new wheel",
+        g,
+    )
+    v_slide_worn = q(
+        "sliding_speed_worn",
+        brake.sliding_speed(veh.max_speed, spec.wheel.diameter_worn, spec.disc.friction_radius),
+        "m/s",
+        "NOTES 1",
+        "Sliding speed, worn wheel",
+        g,
+    )
 
     # the state-dependent friction model over the pad pressures and speeds of the design
     model = friction_model(spec)
     corners = [model.mu(p, v) for p in (p_pad_min, p_pad_max) for v in (v_slide, v_slide_worn)]
-    mu_model = q("friction_model_mu_min", min(corners), "1", "Eqs. 14-16 (reconstructed, NOTES 2)",
-                 "Friction model at full speed, lowest", "forces")
+    mu_model = q(
+        "friction_model_mu_min",
+        min(corners),
+        "1",
+        "Eq. 16, NOTES 2",
+        "Friction model at full speed, lowest",
+        "forces",
+    )
     if mu_model < fr.mu_min:
-        notices.append(f"the friction model gives mu = {mu_model:.3f} at full speed, below friction.mu_min = "
-                       f"{fr.mu_min:g}: the checks at mu_min may be optimistic")
+        notices.append(
+            f"the friction model gives mu = {mu_model:.3f} at full speed, below friction.mu_min = "
+            f"{fr.mu_min:g}: the checks at mu_min may be optimistic"
+        )
     if not (model.in_validity(p_pad_min) and model.in_validity(p_pad_max)):
         notices.append(
             f"pad pressures {p_pad_min / 1e5:.2f} to {p_pad_max / 1e5:.2f} bar leave the friction model's "
-            f"validity range {fr.pressure_min / 1e5:g} to {fr.pressure_max / 1e5:g} bar (extrapolated)")
+            f"validity range {fr.pressure_min / 1e5:g} to {fr.pressure_max / 1e5:g} bar (extrapolated)"
+        )
 
     # checks
     labels = {"annulus": "annulus", "bore": "bore side"}
     for s in sides:
-        check(f"self_energisation_{s}", mu_req[s], "<=", fr.mu_min, "1",
-              f"Self-energisation at mu_min, {labels[s]} carrying the force", "Eq. 1")
+        check(
+            f"self_energisation_{s}",
+            mu_req[s],
+            "<=",
+            fr.mu_min,
+            "1",
+            f"Self-energisation at mu_min, {labels[s]} carrying the force",
+            "Eq. 1",
+        )
     if sup.rod_ends == "single" and veh.travel == "forward":
         other = "bore" if sup.forward_side == "annulus" else "annulus"
-        notices.append(f"travel = 'forward': the {labels[other]} of the supporting cylinder is not checked "
-                       f"(it would need mu >= {mu_req[other]:.3f})")
+        notices.append(
+            f"travel = 'forward': the {labels[other]} of the supporting cylinder is not checked "
+            f"(it would need mu >= {mu_req[other]:.3f})"
+        )
     if req.max_pressure is not None:
-        check("support_pressure", p_max, "<=", req.max_pressure, "Pa", "Supporting pressure within max_pressure",
-              "Sec. 4.1")
+        check(
+            "support_pressure",
+            p_max,
+            "<=",
+            req.max_pressure,
+            "Pa",
+            "Supporting pressure within max_pressure",
+            "Sec. 4.1",
+        )
     if req.adhesion_limit is not None:
-        check("adhesion", adhesion, "<=", req.adhesion_limit, "1", "Adhesion demand within adhesion_limit",
-              "NOTES 1")
-    check("stopping_distance", stop, "<=", req.stopping_distance, "m",
-          "Stopping distance at the design deceleration", "Sec. 4")
-    check("actuator_spring", act.spring_force, ">=", f_spring_req, "N",
-          "Actuator spring starts self-energisation", "Eq. 11 (moment balance)")
-    check("actuator_stroke", stroke, "<=", act.stroke, "m", "Stroke per braking within the actuator stroke",
-          "Sec. 4.1")
-    check("support_chamber_volume", v_sup, "<=", sup.chamber_volume, "m^3",
-          "Oil per braking within a supporting chamber", "Sec. 4.1")
-    check("accumulator_retraction", retraction, ">=", stroke, "m",
-          "HP accumulator retracts the actuator past the clearance", "Sec. 4.1")
+        check(
+            "adhesion",
+            adhesion,
+            "<=",
+            req.adhesion_limit,
+            "1",
+            "Adhesion demand within adhesion_limit",
+            "NOTES 1",
+        )
+    check(
+        "stopping_distance",
+        stop,
+        "<=",
+        req.stopping_distance,
+        "m",
+        "Stopping distance at the design deceleration",
+        "Sec. 4",
+    )
+    check(
+        "actuator_spring",
+        act.spring_force,
+        ">=",
+        f_spring_req,
+        "N",
+        "Actuator spring starts self-energisation",
+        "Eq. 11 (moment balance)",
+    )
+    check(
+        "actuator_stroke",
+        stroke,
+        "<=",
+        act.stroke,
+        "m",
+        "Stroke per braking within the actuator stroke",
+        "Sec. 4.1",
+    )
+    check(
+        "support_chamber_volume",
+        v_sup,
+        "<=",
+        sup.chamber_volume,
+        "m^3",
+        "Oil per braking within a supporting chamber",
+        "Sec. 4.1",
+    )
+    check(
+        "accumulator_retraction",
+        retraction,
+        ">=",
+        stroke,
+        "m",
+        "HP accumulator retracts the actuator past the clearance",
+        "Sec. 4.1",
+    )
 
     return SizingResult(spec, out, tuple(checks), choices, tuple(notices))
 
@@ -383,8 +629,13 @@ def friction_model(spec: Spec) -> FrictionModel:
     """The state-dependent friction model with the spec's coefficients."""
     fr = spec.friction
     return FrictionModel(
-        intercept_coefficient=fr.intercept_coefficient, exponent_coefficient=fr.exponent_coefficient,
-        exponent_power=fr.exponent_power, reference_pressure=fr.reference_pressure,
-        reference_speed=fr.reference_speed, pressure_min=fr.pressure_min, pressure_max=fr.pressure_max,
-        mu_zero=fr.mu_zero, speed_clamp=fr.speed_clamp)
-
+        intercept_coefficient=fr.intercept_coefficient,
+        exponent_coefficient=fr.exponent_coefficient,
+        exponent_power=fr.exponent_power,
+        reference_pressure=fr.reference_pressure,
+        reference_speed=fr.reference_speed,
+        pressure_min=fr.pressure_min,
+        pressure_max=fr.pressure_max,
+        mu_zero=fr.mu_zero,
+        speed_clamp=fr.speed_clamp,
+    )

@@ -58,9 +58,11 @@ class Vehicle(Section):
     max_speed: Speed = Field(gt=0, description="Maximum speed v0, at which braking starts [m/s]")
     discs: int = Field(ge=1, strict=True, description="Number of disc brakes sharing the mass n_disc [-]")
     rotary_inertia_factor: Ratio = Field(
-        ge=1, le=2, description="Rotary inertia of wheels and drives as a factor k_r on the mass [-]")
+        ge=1, le=2, description="Rotary inertia of wheels and drives as a factor k_r on the mass [-]"
+    )
     travel: Literal["both", "forward"] = Field(
-        description="Directions of travel the brake must work in: 'both' or 'forward'")
+        description="Directions of travel the brake must work in: 'both' or 'forward'"
+    )
 
 
 class Requirements(Section):
@@ -68,16 +70,21 @@ class Requirements(Section):
 
     stopping_distance: Length = Field(gt=0, description="Maximum stopping distance from max_speed s [m]")
     response_time: Time = Field(ge=0, description="Equivalent response time t_r of the brake [s]")
-    slope: Ratio = Field(ge=-0.1, le=0.1,
-                         description="Down-gradient s as a fraction, positive descending (0.04 = 4 %) [-]")
+    slope: Ratio = Field(
+        ge=-0.1, le=0.1, description="Down-gradient s as a fraction, positive descending (0.04 = 4 %) [-]"
+    )
     deceleration: Acceleration | None = Field(
-        default=None, gt=0,
+        default=None,
+        gt=0,
         description="Design deceleration d [m/s^2]; used as is when given, else the exact value from "
-                    "the stopping distance")
-    adhesion_limit: Ratio | None = Field(default=None, gt=0, le=1,
-                                         description="Wheel-rail adhesion available [-]")
-    max_pressure: Pressure | None = Field(default=None, gt=0,
-                                          description="Highest admissible supporting pressure [Pa]")
+        "the stopping distance",
+    )
+    adhesion_limit: Ratio | None = Field(
+        default=None, gt=0, le=1, description="Wheel-rail adhesion available [-]"
+    )
+    max_pressure: Pressure | None = Field(
+        default=None, gt=0, description="Highest admissible supporting pressure [Pa]"
+    )
 
 
 class Wheel(Section):
@@ -89,8 +96,10 @@ class Wheel(Section):
     @model_validator(mode="after")
     def _worn_not_larger(self) -> Wheel:
         if self.diameter_worn > self.diameter_new:
-            raise ValueError(f"diameter_worn {self.diameter_worn:g} m is larger than diameter_new "
-                             f"{self.diameter_new:g} m; a worn wheel is smaller")
+            raise ValueError(
+                f"diameter_worn {self.diameter_worn:g} m is larger than diameter_new "
+                f"{self.diameter_new:g} m; a worn wheel is smaller"
+            )
         return self
 
 
@@ -106,7 +115,8 @@ class Friction(Section):
     mu_min: Ratio = Field(gt=0, le=1, description="Lowest friction coefficient in service [-]")
     mu_max: Ratio = Field(gt=0, le=1, description="Highest friction coefficient in service [-]")
     model: Literal["constant", "state-dependent"] = Field(
-        description="Friction model for the dynamic commands: 'constant' (mu_min) or 'state-dependent'")
+        description="Friction model for the dynamic commands: 'constant' (mu_min) or 'state-dependent'"
+    )
     intercept_coefficient: float = Field(description="c_a in log10 a = c_a p/p0, Eq. 16 (reconstructed) [-]")
     exponent_coefficient: float = Field(description="c_b in b = c_b (p/p0)^e_b, Eq. 16 [-]")
     exponent_power: float = Field(description="e_b in b = c_b (p/p0)^e_b, Eq. 16 [-]")
@@ -114,8 +124,11 @@ class Friction(Section):
     reference_speed: Speed = Field(gt=0, description="Reference sliding speed v0 [m/s]")
     pressure_min: Pressure = Field(gt=0, description="Lower end of the fit's validity range [Pa]")
     pressure_max: Pressure = Field(gt=0, description="Upper end of the fit's validity range [Pa]")
-    mu_zero: Ratio = Field(gt=0, le=1, description="Friction coefficient the cubic extrapolation reaches "
-                                                   "at zero pad pressure [-]")
+    mu_zero: Ratio = Field(
+        gt=0,
+        le=1,
+        description="Friction coefficient the cubic extrapolation reaches at zero pad pressure [-]",
+    )
     speed_clamp: Speed = Field(gt=0, description="Lowest sliding speed used in the power law [m/s]")
 
     @model_validator(mode="after")
@@ -130,12 +143,15 @@ class Friction(Section):
 class Calliper(Section):
     """``[calliper]``: the lever; either gear_ratio or support_lever and friction_lever."""
 
-    gear_ratio: Ratio | None = Field(default=None, gt=0,
-                                     description="i_L = F_brake / F_Sup, [PTMC07] Eq. 9 [-]")
-    support_lever: Length | None = Field(default=None, gt=0, description="Lever arm r_sup of the "
-                                                                         "supporting cylinder [m]")
-    friction_lever: Length | None = Field(default=None, gt=0,
-                                          description="Lever arm r_fric of the friction force [m]")
+    gear_ratio: Ratio | None = Field(
+        default=None, gt=0, description="i_L = F_brake / F_Sup, [PTMC07] Eq. 9 [-]"
+    )
+    support_lever: Length | None = Field(
+        default=None, gt=0, description="Lever arm r_sup of the supporting cylinder [m]"
+    )
+    friction_lever: Length | None = Field(
+        default=None, gt=0, description="Lever arm r_fric of the friction force [m]"
+    )
 
     @model_validator(mode="after")
     def _one_form(self) -> Calliper:
@@ -156,10 +172,12 @@ class Calliper(Section):
 
 
 class _Cylinder(Section):
-    bore: Length | None = Field(default=None, gt=0, description="Piston (bore) diameter [m]; "
-                                                                "chosen from ISO 3320 when omitted")
-    rod: Length | None = Field(default=None, gt=0, description="Piston-rod diameter [m]; chosen "
-                                                               "from ISO 3320 when omitted")
+    bore: Length | None = Field(
+        default=None, gt=0, description="Piston (bore) diameter [m]; chosen from ISO 3320 when omitted"
+    )
+    rod: Length | None = Field(
+        default=None, gt=0, description="Piston-rod diameter [m]; chosen from ISO 3320 when omitted"
+    )
 
     @model_validator(mode="after")
     def _rod_in_bore(self) -> _Cylinder:
@@ -172,9 +190,11 @@ class SupportCylinder(_Cylinder):
     """``[support_cylinder]``: the cylinder that supports the calliper against the bogie."""
 
     rod_ends: Literal["single", "double"] = Field(
-        description="'single' (differential cylinder) or 'double' (rod through both chambers)")
+        description="'single' (differential cylinder) or 'double' (rod through both chambers)"
+    )
     forward_side: Literal["annulus", "bore"] = Field(
-        description="Chamber the friction force pressurises in forward travel (single rod)")
+        description="Chamber the friction force pressurises in forward travel (single rod)"
+    )
     breakaway_force: Force = Field(ge=0, description="Breakaway (static friction) force F_fSup [N]")
     spring_preload: Force = Field(ge=0, description="Preload of the retraction springs F_SpringSup [N]")
     spring_rate: Stiffness = Field(ge=0, description="Cumulative rate of the retraction springs [N/m]")
@@ -190,14 +210,17 @@ class Actuator(_Cylinder):
     spring_rate: Stiffness = Field(ge=0, description="Spring rate [N/m]")
     clearance: Length = Field(ge=0, description="Clearance between pads and disc when released [m]")
     counter_pressure: Pressure = Field(
-        ge=0, description="Pressure difference dp_BA acting on the rod area against the spring, "
-                          "[PTMC07] Eq. 10 [Pa]")
+        ge=0,
+        description="Pressure difference dp_BA acting on the rod area against the spring, "
+        "[PTMC07] Eq. 10 [Pa]",
+    )
 
     @model_validator(mode="after")
     def _stroke_covers_clearance(self) -> Actuator:
         if self.clearance >= self.stroke:
-            raise ValueError(f"clearance {self.clearance * 1e3:g} mm must be smaller than stroke "
-                             f"{self.stroke * 1e3:g} mm")
+            raise ValueError(
+                f"clearance {self.clearance * 1e3:g} mm must be smaller than stroke {self.stroke * 1e3:g} mm"
+            )
         return self
 
 
@@ -212,8 +235,9 @@ class Pads(Section):
 class StiffnessSection(Section):
     """``[stiffness]``: calliper and disc, as one value or as two in series."""
 
-    calliper_and_disc: Stiffness | None = Field(default=None, gt=0,
-                                                description="Calliper and disc together c_cd [N/m]")
+    calliper_and_disc: Stiffness | None = Field(
+        default=None, gt=0, description="Calliper and disc together c_cd [N/m]"
+    )
     calliper: Stiffness | None = Field(default=None, gt=0, description="Calliper c_cal [N/m]")
     disc: Stiffness | None = Field(default=None, gt=0, description="Disc c_disc [N/m]")
 
@@ -241,7 +265,8 @@ class Valve(Section):
     nominal_flow: FlowRate = Field(gt=0, description="Rated flow at the rated pressure drop [m^3/s]")
     nominal_pressure_drop: Pressure = Field(gt=0, description="Pressure drop of the rating [Pa]")
     rating: Literal["per_edge", "per_valve"] = Field(
-        description="Whether the rated drop is over one metering edge or over the valve (two edges)")
+        description="Whether the rated drop is over one metering edge or over the valve (two edges)"
+    )
     natural_frequency: Frequency = Field(gt=0, description="Natural frequency of the spool [Hz]")
     damping: Ratio = Field(gt=0, description="Damping ratio of the spool [-]")
 
@@ -261,8 +286,9 @@ class Accumulators(Section):
     def _gas_exceeds_capacity(self) -> Accumulators:
         for side in ("high_pressure", "low_pressure"):
             if getattr(self, f"{side}_gas_volume") <= getattr(self, f"{side}_capacity"):
-                raise ValueError(f"{side}_gas_volume must exceed {side}_capacity (the gas would be "
-                                 "compressed to nothing)")
+                raise ValueError(
+                    f"{side}_gas_volume must exceed {side}_capacity (the gas would be compressed to nothing)"
+                )
         return self
 
 
@@ -272,8 +298,9 @@ class Fluid(Section):
     density: Density = Field(gt=0, description="Density [kg/m^3]")
     kinematic_viscosity: Viscosity = Field(gt=0, description="Kinematic viscosity [m^2/s]")
     bulk_modulus: Pressure = Field(gt=0, description="Bulk modulus of the air-free oil [Pa]")
-    air_content: Ratio = Field(ge=0, lt=0.2, description="Undissolved air by volume at atmospheric "
-                                                          "pressure [-]")
+    air_content: Ratio = Field(
+        ge=0, lt=0.2, description="Undissolved air by volume at atmospheric pressure [-]"
+    )
     atmospheric_pressure: Pressure = Field(gt=0, description="Absolute ambient pressure [Pa]")
 
 
@@ -281,8 +308,9 @@ class Controller(Section):
     """``[controller]``: the force controller, [PTMC07] Sec. 5."""
 
     type: Literal["P"] = Field(description="Controller type; 'P' (proportional) as in the paper")
-    gain: GainPerForce = Field(gt=0, description="Valve opening (fraction of y_max) per N of supporting "
-                                                 "force error K_R [1/N]")
+    gain: GainPerForce = Field(
+        gt=0, description="Valve opening (fraction of y_max) per N of supporting force error K_R [1/N]"
+    )
 
 
 class Spec(BaseModel):
@@ -305,19 +333,23 @@ class Spec(BaseModel):
     fluid: Fluid
     controller: Controller
     design: dict[str, Any] | None = Field(
-        default=None, description="Derived design written by 'sehb size -o'; ignored on input")
+        default=None, description="Derived design written by 'sehb size -o'; ignored on input"
+    )
 
     @model_validator(mode="after")
     def _geometry(self) -> Spec:
         if 2.0 * self.disc.friction_radius >= self.wheel.diameter_worn:
-            raise ValueError(f"disc.friction_radius {self.disc.friction_radius * 1e3:g} mm does not fit "
-                             f"inside the worn wheel (diameter {self.wheel.diameter_worn * 1e3:g} mm)")
+            raise ValueError(
+                f"disc.friction_radius {self.disc.friction_radius * 1e3:g} mm does not fit "
+                f"inside the worn wheel (diameter {self.wheel.diameter_worn * 1e3:g} mm)"
+            )
         return self
 
 
 SECTIONS: dict[str, type[Section]] = {
     name: info.annotation  # type: ignore[misc]
-    for name, info in Spec.model_fields.items() if name != "design"
+    for name, info in Spec.model_fields.items()
+    if name != "design"
 }
 REQUIRED_SECTIONS = ("vehicle", "requirements", "wheel", "disc")
 WHOLE_SECTIONS = ("calliper", "stiffness")

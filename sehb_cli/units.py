@@ -69,7 +69,6 @@ def _unit_factor(unit_text: str, si: str) -> float:
     import pint
 
     ureg = _registry()
-    kind = KINDS[si]
     try:
         unit = ureg.parse_units(unit_text.replace("²", "**2").replace("³", "**3").replace("^", "**"))
     except Exception as exc:  # pint raises many types for unreadable unit text
@@ -105,7 +104,9 @@ def parse_quantity(value: Any, si: str) -> float:
         dimension is not that of ``si``. The message says what was expected.
     """
     kind = KINDS[si]
-    expected = f"expected {_article(kind.name)} as a number in {_si_label(si)} or a string like '{kind.example}'"
+    expected = (
+        f"expected {_article(kind.name)} as a number in {_si_label(si)} or a string like '{kind.example}'"
+    )
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
         raise UnitError(f"{value!r} is not a quantity; {expected}")
     if isinstance(value, (int, float)):
@@ -131,8 +132,15 @@ def _article(name: str) -> str:
 
 
 def _si_label(si: str) -> str:
-    return {"1": "[-]", "m/s**2": "m/s^2", "m**2": "m^2", "m**3": "m^3", "m**3/s": "m^3/s",
-            "kg/m**3": "kg/m^3", "m**2/s": "m^2/s"}.get(si, si)
+    return {
+        "1": "[-]",
+        "m/s**2": "m/s^2",
+        "m**2": "m^2",
+        "m**3": "m^3",
+        "m**3/s": "m^3/s",
+        "kg/m**3": "kg/m^3",
+        "m**2/s": "m^2/s",
+    }.get(si, si)
 
 
 def si_label(si: str) -> str:

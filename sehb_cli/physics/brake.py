@@ -15,8 +15,10 @@ GRAVITY = 9.81
 
 # --- vehicle -------------------------------------------------------------------------------
 
-def deceleration_from_stopping_distance(max_speed: float, stopping_distance: float,
-                                        response_time: float) -> float:
+
+def deceleration_from_stopping_distance(
+    max_speed: float, stopping_distance: float, response_time: float
+) -> float:
     """Mean deceleration that stops the vehicle within the stopping distance, [m/s^2].
 
     d = v0^2 / (2 (s - v0 t_r)): the vehicle runs at v0 for the equivalent response time, then
@@ -32,12 +34,14 @@ def deceleration_from_stopping_distance(max_speed: float, stopping_distance: flo
     if free_run >= stopping_distance:
         raise ValueError(
             f"the vehicle covers {free_run:.1f} m during the response time, more than the "
-            f"stopping distance {stopping_distance:.1f} m")
+            f"stopping distance {stopping_distance:.1f} m"
+        )
     return max_speed**2 / (2.0 * (stopping_distance - free_run))
 
 
-def retardation_force(mass: float, discs: int, rotary_inertia_factor: float, deceleration: float,
-                      slope: float) -> float:
+def retardation_force(
+    mass: float, discs: int, rotary_inertia_factor: float, deceleration: float, slope: float
+) -> float:
     """Retardation force per disc brake, [N].
 
     F_d = m / n_disc (k_r d + s g), [PTMC07] Eq. 7 (the paper's n_disc = 4).
@@ -69,8 +73,7 @@ def adhesion_demand(deceleration: float, slope: float) -> float:
     return (deceleration + slope * GRAVITY) / GRAVITY
 
 
-def kinetic_energy_per_disc(mass: float, discs: int, rotary_inertia_factor: float,
-                            speed: float) -> float:
+def kinetic_energy_per_disc(mass: float, discs: int, rotary_inertia_factor: float, speed: float) -> float:
     """Kinetic energy, rotating masses included, that one disc absorbs, [J].
 
     E = k_r m v0^2 / (2 n_disc), [NOTES] 1 (2.08 MJ for the prototype).
@@ -95,6 +98,7 @@ def sliding_speed(speed: float, wheel_diameter: float, friction_radius: float) -
 
 
 # --- calliper --------------------------------------------------------------------------------
+
 
 def gear_ratio_from_levers(support_lever: float, friction_lever: float) -> float:
     """Gear ratio of the calliper, [-]: i_L = F_brake / F_Sup = r_sup / r_fric, [PTMC07] Eq. 9."""
@@ -132,8 +136,9 @@ def mu_required(gear_ratio: float, support_area: float, actuator_area: float) ->
     return gear_ratio * support_area / (2.0 * actuator_area)
 
 
-def self_energisation_factor(mu: float, gear_ratio: float, support_area: float,
-                             actuator_area: float) -> float:
+def self_energisation_factor(
+    mu: float, gear_ratio: float, support_area: float, actuator_area: float
+) -> float:
     """kappa = 2 mu A_BA / (i_L A_Sup), [-]: 1 at the self-energisation limit, [PTMC07] Sec. 3.
 
     The factor of Eq. 5 "between 1 (lowest friction coefficient) and mu_max / mu_min".
@@ -141,9 +146,14 @@ def self_energisation_factor(mu: float, gear_ratio: float, support_area: float,
     return 2.0 * mu * actuator_area / (gear_ratio * support_area)
 
 
-def actuator_spring_force_moment_balance(pressure_force: float, actuator_friction: float,
-                                         support_friction: float, support_spring_force: float,
-                                         gear_ratio: float, mu: float) -> float:
+def actuator_spring_force_moment_balance(
+    pressure_force: float,
+    actuator_friction: float,
+    support_friction: float,
+    support_spring_force: float,
+    gear_ratio: float,
+    mu: float,
+) -> float:
     """Actuator spring force that starts self-energisation, by a moment balance, [N].
 
     F_SpringBA >= F_dp + F_fBA + i_L (F_fSup + F_SpringSup) / (2 mu).
@@ -152,13 +162,20 @@ def actuator_spring_force_moment_balance(pressure_force: float, actuator_frictio
     the actuator's own friction and counter-pressure force add directly. Differs from the
     printed [PTMC07] Eq. 11 (see :func:`actuator_spring_force_printed`).
     """
-    return pressure_force + actuator_friction + gear_ratio * (support_friction + support_spring_force) / (
-        2.0 * mu)
+    return (
+        pressure_force
+        + actuator_friction
+        + gear_ratio * (support_friction + support_spring_force) / (2.0 * mu)
+    )
 
 
-def actuator_spring_force_printed(pressure_force: float, actuator_friction: float,
-                                  support_friction: float, support_spring_force: float,
-                                  mu: float) -> float:
+def actuator_spring_force_printed(
+    pressure_force: float,
+    actuator_friction: float,
+    support_friction: float,
+    support_spring_force: float,
+    mu: float,
+) -> float:
     """Actuator spring force as [PTMC07] Eq. 11 is printed, read with 2 mu^2, [N].
 
     F_SpringBA = F_dp + F_fBA + (F_fSup + F_SpringSup) / (2 mu^2). Read this way with mu = 0.3
@@ -173,6 +190,7 @@ def pressure_force(pressure_difference: float, rod_diameter: float) -> float:
 
 
 # --- stiffness -----------------------------------------------------------------------------------
+
 
 def pad_stiffness(lining_modulus: float, pad_area: float, pad_thickness: float) -> float:
     """Stiffness of one brake pad, [N/m]: c_pad = E_lin A_pad / h_pad, [PTMC07] Eq. 12.
@@ -198,6 +216,7 @@ def series_stiffness(*stiffnesses: float) -> float:
 
 
 # --- cylinders -----------------------------------------------------------------------------------
+
 
 def circle_area(diameter: float) -> float:
     """Area of a circle, [m^2]: pi d^2 / 4."""

@@ -67,8 +67,9 @@ class FrictionModel:
         f1, m1 = self.power_law(p1, speed)
         t = np.minimum(p / p1, 1.0)
         # cubic Hermite on [0, p1]: value mu_zero and slope 0 at p = 0, f1 and m1 at p1 ([NOTES] 2)
-        cubic = ((2 * t**3 - 3 * t**2 + 1) * self.mu_zero + (-2 * t**3 + 3 * t**2) * f1
-                 + (t**3 - t**2) * p1 * m1)
+        cubic = (
+            (2 * t**3 - 3 * t**2 + 1) * self.mu_zero + (-2 * t**3 + 3 * t**2) * f1 + (t**3 - t**2) * p1 * m1
+        )
         # differs from [NOTES] 2: at high sliding speed the Hermite cubic dips below mu_zero
         # (0.281 at 1 bar, 17.75 m/s); floored so that the paper's "minimum friction value" holds
         out = np.where(p < p1, np.maximum(cubic, self.mu_zero), law)
@@ -76,5 +77,6 @@ class FrictionModel:
 
     def in_validity(self, pressure) -> bool:
         """True where the pressure lies inside the range the fit was made on."""
-        return bool(np.all((np.asarray(pressure) >= self.pressure_min)
-                           & (np.asarray(pressure) <= self.pressure_max)))
+        return bool(
+            np.all((np.asarray(pressure) >= self.pressure_min) & (np.asarray(pressure) <= self.pressure_max))
+        )

@@ -7,11 +7,49 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-BORES = tuple(d * 1e-3 for d in (8, 10, 12, 16, 20, 25, 32, 40, 50, 63, 80, 100, 125, 160, 200, 250,
-                                 320, 400, 500))
-RODS = tuple(d * 1e-3 for d in (4, 5, 6, 8, 10, 12, 14, 16, 18, 20, 22, 25, 28, 32, 36, 40, 45, 50,
-                                56, 63, 70, 80, 90, 100, 110, 125, 140, 160, 180, 200, 220, 250, 280,
-                                320, 360))
+BORES = tuple(
+    d * 1e-3 for d in (8, 10, 12, 16, 20, 25, 32, 40, 50, 63, 80, 100, 125, 160, 200, 250, 320, 400, 500)
+)
+RODS = tuple(
+    d * 1e-3
+    for d in (
+        4,
+        5,
+        6,
+        8,
+        10,
+        12,
+        14,
+        16,
+        18,
+        20,
+        22,
+        25,
+        28,
+        32,
+        36,
+        40,
+        45,
+        50,
+        56,
+        63,
+        70,
+        80,
+        90,
+        100,
+        110,
+        125,
+        140,
+        160,
+        180,
+        200,
+        220,
+        250,
+        280,
+        320,
+        360,
+    )
+)
 ROD_TO_BORE = 0.625
 """Rod-to-bore diameter ratio aimed at when a rod is chosen: that of both prototype cylinders
 (40/25 and 80/50), an area ratio of 1.64, close to the [ISO3320] ratio phi = 1.6."""

@@ -1,0 +1,162 @@
+"""Rendering results for people: rich tables in engineering units.
+
+SI values come in; the units engineers read come out (kN, bar, mm, cm^2, kN/mm, ml). This is the
+only module besides ``cli`` that knows about the terminal.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from sehb_cli.sizing import Check, SizingResult
+
+# SI unit -> (factor from SI, engineering unit)
+ENGINEERING: dict[str, tuple[float, str]] = {
+    "N": (1e3, "kN"),
+    "Pa": (1e5, "bar"),
+    "m": (1e-3, "mm"),
+    "m^2": (1e-4, "cm^2"),
+    "m^3": (1e-6, "ml"),
+    "N/m": (1e6, "kN/mm"),
+    "J": (1e6, "MJ"),
+    "W": (1e3, "kW"),
+    "m/s": (1.0, "m/s"),
+    "m/s^2": (1.0, "m/s^2"),
+    "1": (1.0, ""),
+}
+# quantities read in another unit than their SI unit's usual one
+OVERRIDES: dict[str, tuple[float, str]] = {
+    "braking_distance": (1.0, "m"),
+    "stopping_distance": (1.0, "m"),
+    "pad_pressure_max": (1e6, "N/mm^2"),
+    "pad_pressure_min": (1e6, "N/mm^2"),
+    "retardation_force": (1.0, "N"),
+    "friction_force": (1.0, "N"),
+    "friction_force_worn": (1.0, "N"),
+    "support_force": (1.0, "N"),
+    "normal_force_max": (1.0, "N"),
+    "normal_force_min": (1.0, "N"),
+    "actuator_pressure_force": (1.0, "N"),
+    "actuator_spring_force_required": (1.0, "N"),
+    "actuator_spring_force_printed": (1.0, "N"),
+    "actuator_spring": (1.0, "N"),
+    "support_chamber_volume": (1e-6, "ml"),
+}
+GROUPS = (
+    ("requirements", "Requirements"),
+    ("forces", "Forces"),
+    ("hydraulics", "Hydraulics"),
+    ("mechanics", "Mechanics"),
+)
+
+
+def engineering(value: float, unit: str, name: str = "") -> tuple[str, str]:
+    """A value in SI as (number text, engineering unit) for a report."""
+    factor, label = OVERRIDES.get(name) or ENGINEERING.get(unit, (1.0, unit))
+    return _number(value / factor), label
+
+
+def _number(x: float) -> str:
+    if not math.isfinite(x):
+        return "inf" if x > 0 else ("-inf" if x < 0 else "nan")
+    if x == 0:
+        return "0"
+    magnitude = math.floor(math.log10(abs(x)))
+    decimals = max(0, 3 - magnitude) if magnitude < 4 else 0
+    return f"{x:,.{min(decimals, 6)}f}"
+
+
+def render_sizing(
+    console: Console,
+    result: SizingResult,
+    source: str,
+    defaults: Sequence[str],
+    default_sections: Sequence[str] = (),
+) -> None:
+    """The report of ``sehb size``: inputs used, quantities by group, checks, and a verdict."""
+    spec = result.spec
+    cyl, act = spec.support_cylinder, spec.actuator
+    assert cyl.bore is not None and cyl.rod is not None and act.bore is not None and act.rod is not None
+    console.print(Text.assemble(("SEHB sizing", "bold"), f"  {source}"))
+    console.print(
+        f"supporting cylinder {cyl.bore * 1e3:g}/{cyl.rod * 1e3:g} mm ({cyl.rod_ends} rod), actuator "
+        f"{act.bore * 1e3:g}/{act.rod * 1e3:g} mm, gear ratio {spec.calliper.ratio:g}, mu "
+        f"{spec.friction.mu_min:g} to {spec.friction.mu_max:g}, travel: {spec.vehicle.travel}"
+    )
+    if defaults:
+        console.print(
+            Text("defaults (paper's prototype): ", style="yellow")
+            + Text(summarise_defaults(defaults, default_sections))
+        )
+    for choice in result.choices:
+        number, unit = engineering(choice.value, choice.unit)
+        console.print(
+            Text(f"chosen: {choice.field} = {number} {unit}", style="cyan") + Text(f" ({choice.reason})")
+        )
+
+    for group, title in GROUPS:
+        table = Table(title=title, title_justify="left", show_edge=False, pad_edge=False, expand=False)
+        table.add_column("quantity", style="bold", no_wrap=True)
+        table.add_column("value", justify="right", no_wrap=True)
+        table.add_column("unit", no_wrap=True)
+        table.add_column("from", style="dim")
+        for quantity in result.quantities.values():
+            if quantity.group == group:
+                number, unit = engineering(quantity.value, quantity.unit, quantity.name)
+                table.add_row(quantity.label, number, unit, quantity.source)
+        console.print(table)
+
+    console.print(checks_table(result.checks))
+    for notice in result.notices:
+        console.print(Text("note: ", style="yellow") + Text(notice))
+    console.print(verdict(result.checks))
+
+
+def checks_table(checks: Iterable[Check]) -> Table:
+    """The design checks with value, limit and margin; failures in red."""
+    table = Table(title="Checks", title_justify="left", show_edge=False, pad_edge=False)
+    for column, justify in (
+        ("check", "left"),
+        ("value", "right"),
+        ("", "center"),
+        ("limit", "right"),
+        ("unit", "left"),
+        ("margin", "right"),
+        ("result", "left"),
+    ):
+        table.add_column(column, justify=justify, no_wrap=column != "check")  # type: ignore[arg-type]
+    for c in checks:
+        value, unit = engineering(c.value, c.unit, c.name)
+        limit, _ = engineering(c.limit, c.unit, c.name)
+        style = "green" if c.passed else "bold red"
+        table.add_row(
+            c.description,
+            value,
+            c.relation,
+            limit,
+            unit,
+            f"{c.margin:.2f}",
+            Text("pass" if c.passed else "FAIL", style=style),
+        )
+    return table
+
+
+def verdict(checks: Sequence[Check]) -> Text:
+    """One line: all passed, or which failed and by how much."""
+    failed = [c for c in checks if not c.passed]
+    if not failed:
+        return Text(f"all {len(checks)} checks pass", style="bold green")
+    parts = [f"{c.name} ({(1 - c.margin) * 100:.1f} % short)" for c in failed]
+    return Text(f"{len(failed)} of {len(checks)} checks FAIL: " + ", ".join(parts), style="bold red")
+
+
+def summarise_defaults(paths: Sequence[str], whole_sections: Sequence[str] = ()) -> str:
+    """'[valve], [fluid], actuator.clearance': whole sections as [name], single fields by path."""
+    parts = [f"[{name}]" for name in whole_sections]
+    parts.extend(path for path in paths if path.partition(".")[0] not in whole_sections)
+    return ", ".join(parts)

@@ -1,0 +1,90 @@
+"""Shared fixtures: the prototype design, spec files written on the fly, the CLI as a user runs it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PROTOTYPE = ROOT / "configs" / "ifas-prototype.toml"
+
+MINIMAL = """\
+[vehicle]
+mass = "{mass}"
+max_speed = "{speed}"
+discs = {discs}
+
+[requirements]
+stopping_distance = "{distance}"
+{extra_requirements}
+[wheel]
+diameter_new = "{d_new}"
+diameter_worn = "{d_worn}"
+
+[disc]
+friction_radius = "{r_f}"
+"""
+
+
+def minimal_spec(**kw: object) -> str:
+    """A spec with only the four required sections (defaults: a 40 t metro car)."""
+    values = dict(
+        mass="40 t",
+        speed="80 km/h",
+        discs=8,
+        distance="350 m",
+        extra_requirements="",
+        d_new="840 mm",
+        d_worn="770 mm",
+        r_f="230 mm",
+    )
+    values.update(kw)
+    return MINIMAL.format(**values)
+
+
+@dataclass
+class Run:
+    code: int
+    out: str
+    err: str
+
+
+@pytest.fixture
+def sehb():
+    """Run ``python -m sehb_cli ARGS`` in a subprocess, as a user's shell would."""
+
+    def run(*args: str, cwd: Path | None = None) -> Run:
+        proc = subprocess.run(
+            [sys.executable, "-m", "sehb_cli", *map(str, args)],
+            capture_output=True,
+            text=True,
+            cwd=cwd,
+            timeout=120,
+        )
+        return Run(proc.returncode, proc.stdout, proc.stderr)
+
+    return run
+
+
+@pytest.fixture
+def write(tmp_path: Path):
+    """Write a spec text to a file in a temporary folder and return its path."""
+
+    def _write(text: str, name: str = "spec.toml") -> Path:
+        path = tmp_path / name
+        path.write_text(text, encoding="utf-8")
+        return path
+
+    return _write
+
+
+@pytest.fixture(scope="session")
+def prototype():
+    from sehb_cli.io import load_spec
+    from sehb_cli.sizing import size
+
+    return size(load_spec().spec)

@@ -1,0 +1,160 @@
+"""`sehb size` end to end, as a user runs it: exit codes, messages, JSON, files written."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+
+import pytest
+from conftest import PROTOTYPE, minimal_spec
+
+from sehb_cli.errors import ExitCode
+
+
+def test_default_report_shows_the_paper_numbers(sehb):
+    run = sehb("size")
+    assert run.code == ExitCode.OK, run.err
+    for text in ("10,931", "6,073", "79.31", "87.50", "0.1371", "all 7 checks pass", "built-in prototype"):
+        assert text in run.out
+    assert run.err == ""
+
+
+def test_json_contract(sehb):
+    """The JSON keys and values of the issue's Done-when (paper values, SI units)."""
+    run = sehb("size", PROTOTYPE, "--json")
+    assert run.code == 0, run.err
+    doc = json.loads(run.out)
+    q = doc["quantities"]
+    assert abs(q["friction_force"]["value"] - 10931) <= 1 and q["friction_force"]["unit"] == "N"
+    assert abs(q["support_force"]["value"] - 6073) <= 1
+    assert (
+        abs(q["support_pressure_max"]["value"] - 79.3e5) <= 0.1e5
+        and q["support_pressure_max"]["unit"] == "Pa"
+    )
+    assert abs(q["mu_required_annulus"]["value"] - 0.137) <= 0.001
+    assert q["total_stiffness"]["value"] == pytest.approx(87.5e6) and q["total_stiffness"]["unit"] == "N/m"
+    for name in (
+        "deceleration",
+        "retardation_force",
+        "friction_force",
+        "friction_force_worn",
+        "gear_ratio",
+        "support_force",
+        "support_pressure_max",
+        "mu_required_annulus",
+        "mu_required_bore",
+        "pad_stiffness",
+        "total_stiffness",
+        "actuator_spring_force_required",
+        "adhesion_demand",
+        "energy_per_disc",
+        "sliding_speed_worn",
+    ):
+        assert set(q[name]) >= {"value", "unit", "source"}, name
+    assert q["retardation_force"]["source"] == "Eq. 7"
+    for check in doc["checks"]:
+        assert set(check) >= {"name", "passed", "value", "limit", "margin"}
+    assert doc["spec"]["vehicle"]["mass"] == 13600.0
+    assert doc["spec"]["vehicle"]["max_speed"] == pytest.approx(120 / 3.6)
+
+
+def test_builtin_default_equals_the_configs_file(sehb):
+    assert (
+        json.loads(sehb("size", "--json").out)["quantities"]
+        == json.loads(sehb("size", PROTOTYPE, "--json").out)["quantities"]
+    )
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        (('mass = "40 t"', 'mas = "40 t"'), "vehicle.mas"),
+        (('mass = "40 t"', "mass = -40"), "vehicle.mass"),
+        (('max_speed = "80 km/h"', 'max_speed = "120 kg"'), "vehicle.max_speed"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line_naming_the_field(sehb, write, edit, field):
+    run = sehb("size", write(minimal_spec().replace(*edit)))
+    assert run.code == ExitCode.BAD_INPUT
+    lines = run.err.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and lines[0].startswith("error: ")
+    assert "Traceback" not in run.err and run.out == ""
+
+
+def test_toml_syntax_error_has_line_and_column(sehb, write):
+    run = sehb("size", write("[vehicle]\nmass = 13.6 t\n"))
+    assert run.code == 2 and "TOML syntax error" in run.err and "line 2" in run.err
+
+
+@pytest.mark.parametrize("target", ["missing.toml", "."])
+def test_unreadable_path(sehb, tmp_path, target):
+    run = sehb("size", tmp_path / target)
+    assert run.code == 2 and run.err.startswith("error: ") and "Traceback" not in run.err
+
+
+def test_bad_option_exits_2(sehb):
+    assert sehb("size", "--no-such-option").code == 2
+
+
+def test_failing_check_exits_1_and_says_by_how_much(sehb, write):
+    """A pressure limit under the prototype's 79.3 bar fails the supporting-pressure check."""
+    text = minimal_spec(
+        mass="13.6 t",
+        speed="120 km/h",
+        discs=4,
+        distance="500 m",
+        d_new="920 mm",
+        d_worn="840 mm",
+        r_f="245 mm",
+        extra_requirements='deceleration = "1.2 m/s^2"\nmax_pressure = "70 bar"\n',
+    )
+    run = sehb("size", write(text))
+    assert run.code == ExitCode.CHECK_FAILED
+    assert "FAIL" in run.out and "support_pressure" in run.out and "% short" in run.out
+    doc = json.loads(sehb("size", write(text, "again.toml"), "--json").out)
+    failed = [c for c in doc["checks"] if not c["passed"]]
+    assert [c["name"] for c in failed] == ["support_pressure"]
+    assert failed[0]["margin"] == pytest.approx(70 / 79.3065, rel=1e-4)
+
+
+def test_output_round_trip(sehb, tmp_path, write):
+    """-o writes a spec every command can read back; the design it gives is the same."""
+    spec = write(
+        minimal_spec(extra_requirements='max_pressure = "90 bar"\n') + "[support_cylinder]\n[actuator]\n"
+    )
+    out = tmp_path / "design.toml"
+    first = sehb("size", spec, "-o", out)
+    assert first.code == 0, first.err
+    assert out.exists() and "[design]" in out.read_text()
+    again = json.loads(sehb("size", out, "--json").out)
+    original = json.loads(sehb("size", spec, "--json").out)
+    assert again["quantities"] == original["quantities"]
+    assert again["spec"] == original["spec"]
+    assert again["choices"] == []  # the written spec states the chosen cylinders
+
+
+def test_output_is_not_overwritten_without_force(sehb, tmp_path):
+    out = tmp_path / "design.toml"
+    out.write_text("# mine\n")
+    run = sehb("size", "-o", out)
+    assert run.code == 2 and "--force" in run.err
+    assert out.read_text() == "# mine\n"
+    assert sehb("size", "-o", out, "--force").code == 0
+    assert "[design]" in out.read_text()
+
+
+def test_help_documents_exit_codes(sehb):
+    run = sehb("--help")
+    text = " ".join(run.out.split())
+    assert run.code == 0 and "Exit codes: 0 every check passes; 1 a design check" in text
+    assert "2 bad input" in text and "3 a simulation failed" in text
+
+
+@pytest.mark.skipif(shutil.which("sehb") is None, reason="console script not installed")
+def test_console_script_is_installed():
+    import subprocess
+
+    proc = subprocess.run(["sehb", "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.startswith("sehb ")
+    assert sys.executable  # the script and the test run share the interpreter's environment
