@@ -10,7 +10,8 @@ prototype (the packaged ``ifas-prototype.toml``, see :func:`merge_with_defaults`
 
 * the bores and rods of ``[support_cylinder]`` and ``[actuator]``: omitted from a section that is
   given, they are chosen by the sizing engine from the ISO 3320 series;
-* ``[calliper]`` and ``[stiffness]``, whose fields are alternatives: a section given is taken whole;
+* the alternative forms of ``[calliper]`` (gear_ratio or levers) and ``[stiffness]`` (one value or
+  two): a section given states its own form;
 * the vehicle, route and wheel data that describe a particular vehicle (never inherited).
 """
 
@@ -43,6 +44,7 @@ Density = Annotated[float, _quantity("kg/m**3")]
 Viscosity = Annotated[float, _quantity("m**2/s")]
 GainPerForce = Annotated[float, _quantity("1/N")]
 Ratio = Annotated[float, _quantity("1")]
+Damping = Annotated[float, _quantity("N*s/m")]
 
 
 class Section(BaseModel):
@@ -84,6 +86,19 @@ class Requirements(Section):
     )
     max_pressure: Pressure | None = Field(
         default=None, gt=0, description="Highest admissible supporting pressure [Pa]"
+    )
+    settling_time: Time | None = Field(
+        default=None, gt=0,
+        description="Longest time from a force step to enter and stay within the settling band [s]",
+    )
+    settling_band: Ratio = Field(
+        default=0.02, gt=0, lt=1, description="Band around the reference, as a fraction of the step [-]"
+    )
+    max_overshoot: Ratio | None = Field(
+        default=None, ge=0, description="Largest overshoot as a fraction of the step [-]"
+    )
+    max_steady_state_error: Ratio | None = Field(
+        default=None, ge=0, description="Largest steady-state error as a fraction of the step [-]"
     )
 
 
@@ -199,6 +214,9 @@ class SupportCylinder(_Cylinder):
     spring_preload: Force = Field(ge=0, description="Preload of the retraction springs F_SpringSup [N]")
     spring_rate: Stiffness = Field(ge=0, description="Cumulative rate of the retraction springs [N/m]")
     chamber_volume: Volume = Field(gt=0, description="Oil volume of each chamber in middle position [m^3]")
+    mass: Mass = Field(gt=0, description="Moving mass of calliper and piston, referred to the cylinder axis [kg]")
+    coulomb_force: Force = Field(ge=0, description="Sliding (Coulomb) friction force [N]")
+    viscous_friction: Damping = Field(ge=0, description="Viscous friction coefficient [N s/m]")
 
 
 class Actuator(_Cylinder):
@@ -214,12 +232,26 @@ class Actuator(_Cylinder):
         description="Pressure difference dp_BA acting on the rod area against the spring, "
         "[PTMC07] Eq. 10 [Pa]",
     )
+    mass: Mass = Field(gt=0, description="Moving mass of piston and pad carrier [kg]")
+    coulomb_force: Force = Field(ge=0, description="Sliding (Coulomb) friction force [N]")
+    viscous_friction: Damping = Field(ge=0, description="Viscous friction coefficient [N s/m]")
+    piston_position: Length = Field(
+        gt=0, description="Working position of the piston from the bore-side end; sets the chamber volumes [m]"
+    )
+    dead_volume: Volume = Field(
+        ge=0, description="Dead volume of each chamber with its line to the valve [m^3]"
+    )
 
     @model_validator(mode="after")
     def _stroke_covers_clearance(self) -> Actuator:
         if self.clearance >= self.stroke:
             raise ValueError(
                 f"clearance {self.clearance * 1e3:g} mm must be smaller than stroke {self.stroke * 1e3:g} mm"
+            )
+        if self.piston_position + self.clearance >= self.stroke:
+            raise ValueError(
+                f"piston_position {self.piston_position * 1e3:g} mm plus the clearance must stay inside the "
+                f"stroke {self.stroke * 1e3:g} mm"
             )
         return self
 
@@ -240,6 +272,7 @@ class StiffnessSection(Section):
     )
     calliper: Stiffness | None = Field(default=None, gt=0, description="Calliper c_cal [N/m]")
     disc: Stiffness | None = Field(default=None, gt=0, description="Disc c_disc [N/m]")
+    damping: Damping = Field(ge=0, description="Damping of the pad contact [N s/m]")
 
     @model_validator(mode="after")
     def _one_form(self) -> StiffnessSection:
@@ -269,6 +302,18 @@ class Valve(Section):
     )
     natural_frequency: Frequency = Field(gt=0, description="Natural frequency of the spool [Hz]")
     damping: Ratio = Field(gt=0, description="Damping ratio of the spool [-]")
+    transition_pressure: Pressure = Field(
+        gt=0, description="Pressure difference below which the orifice law turns laminar [Pa]"
+    )
+
+
+class CheckValves(Section):
+    """``[check_valves]``: the four check valves rectifying the supporting cylinder, [PTMC07] Sec. 2."""
+
+    cracking_pressure: Pressure = Field(ge=0, description="Pressure difference at which a valve opens [Pa]")
+    opening_pressure: Pressure = Field(gt=0, description="Rise above cracking to fully open [Pa]")
+    nominal_flow: FlowRate = Field(gt=0, description="Flow of a fully open valve at the nominal drop [m^3/s]")
+    nominal_pressure_drop: Pressure = Field(gt=0, description="Pressure drop of the rating [Pa]")
 
 
 class Accumulators(Section):
@@ -281,6 +326,14 @@ class Accumulators(Section):
     low_pressure_gas_volume: Volume = Field(gt=0, description="Gas volume when empty [m^3]")
     low_pressure_precharge: Pressure = Field(ge=0, description="Gas precharge pressure (gauge) [Pa]")
     polytropic_exponent: Ratio = Field(ge=1, le=1.67, description="Polytropic exponent of the gas [-]")
+    high_pressure_initial: Pressure = Field(
+        ge=0, description="High-pressure line at the start of a braking (gauge) [Pa]"
+    )
+    low_pressure_initial: Pressure = Field(
+        ge=0, description="Low-pressure line at the start of a braking (gauge) [Pa]"
+    )
+    high_pressure_line_volume: Volume = Field(gt=0, description="Oil volume of the high-pressure lines [m^3]")
+    low_pressure_line_volume: Volume = Field(gt=0, description="Oil volume of the low-pressure lines [m^3]")
 
     @model_validator(mode="after")
     def _gas_exceeds_capacity(self) -> Accumulators:
@@ -329,6 +382,7 @@ class Spec(BaseModel):
     pads: Pads
     stiffness: StiffnessSection
     valve: Valve
+    check_valves: CheckValves
     accumulators: Accumulators
     fluid: Fluid
     controller: Controller
@@ -352,8 +406,11 @@ SECTIONS: dict[str, type[Section]] = {
     if name != "design"
 }
 REQUIRED_SECTIONS = ("vehicle", "requirements", "wheel", "disc")
-WHOLE_SECTIONS = ("calliper", "stiffness")
-"""Sections whose fields are alternatives: given, they are taken whole, without defaults."""
+ALTERNATIVES = {
+    "calliper": ("gear_ratio", "support_lever", "friction_lever"),
+    "stiffness": ("calliper_and_disc", "calliper", "disc"),
+}
+"""Fields that are alternatives to each other: never inherited into a section that is given."""
 CHOSEN_FIELDS = {"support_cylinder": ("bore", "rod"), "actuator": ("bore", "rod")}
 """Fields chosen by the sizing engine (ISO 3320) when omitted from a section that is given."""
 NOT_INHERITED = {
@@ -383,9 +440,9 @@ def merge_with_defaults(user: dict[str, Any], prototype: dict[str, Any]) -> tupl
             defaults.extend(f"{name}.{key}" for key in base)
             continue
         section = merged[name]
-        if not isinstance(section, dict) or name in WHOLE_SECTIONS:
+        if not isinstance(section, dict):
             continue
-        skip = set(NOT_INHERITED.get(name, ())) | set(CHOSEN_FIELDS.get(name, ()))
+        skip = set(NOT_INHERITED.get(name, ())) | set(CHOSEN_FIELDS.get(name, ())) | set(ALTERNATIVES.get(name, ()))
         for key, value in base.items():
             if key not in section and key not in skip:
                 section[key] = value

@@ -117,7 +117,8 @@ class OdeSolver:
         if not np.all(np.isfinite(self.y)):
             self.status = "failed"
             return f"non-finite state at t = {self.t:.6g}"
-        if self.t >= self.t_bound:
+        if self.t >= self.t_bound - 16 * np.spacing(abs(self.t_bound) + 1.0):
+            self.t = self.t_bound  # a rounding short of the end is the end
             self.status = "finished"
         return None
 

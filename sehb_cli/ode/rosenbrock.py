@@ -16,9 +16,14 @@ The tableau identities (c and d from a and C, the order conditions) are checked 
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
+from scipy.linalg import lapack
 
 from sehb_cli.ode.base import DenseOutput, OdeSolver
+
+
+def _combine(weights: np.ndarray, stages: np.ndarray) -> np.ndarray:
+    """sum_j w_j k_j over the first axis of ``stages`` (matmul: cheaper than tensordot here)."""
+    return (weights @ stages.reshape(len(weights), -1)).reshape(stages.shape[1:])
 
 
 class RosenbrockDenseOutput(DenseOutput):
@@ -36,19 +41,25 @@ class RosenbrockDenseOutput(DenseOutput):
 class _Factorised:
     """The matrix E = I/(h gamma) - J factorised once, solved for several right-hand sides.
 
-    A single system (shape (n, n)) uses LU with partial pivoting; a batch (shape (m, n, n)) uses
-    the inverses of its members (``numpy.linalg.inv`` on the stack), since numpy has no batched
-    LU whose factors can be reused.
+    A single system (shape (n, n)) uses LAPACK's LU with partial pivoting (getrf/getrs, called
+    directly: the scipy wrappers cost more than a 12 x 12 solve); a batch (shape (m, n, n)) uses the
+    inverses of its members (``numpy.linalg.inv`` on the stack), since numpy has no batched LU
+    whose factors can be reused.
     """
 
     def __init__(self, E: np.ndarray):
         self.batched = E.ndim == 3
-        self.lu = np.linalg.inv(E) if self.batched else scipy.linalg.lu_factor(E, check_finite=False)
+        if self.batched:
+            self.inverse = np.linalg.inv(E)
+        else:
+            self.lu, self.piv, info = lapack.dgetrf(E)
+            self.singular = info != 0
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if self.batched:
-            return np.einsum("mij,mj->mi", self.lu, b)
-        return scipy.linalg.lu_solve(self.lu, b, check_finite=False)
+            return np.einsum("mij,mj->mi", self.inverse, b)
+        x, _ = lapack.dgetrs(self.lu, self.piv, b)
+        return x
 
 
 class RODAS4(OdeSolver):
@@ -57,13 +68,14 @@ class RODAS4(OdeSolver):
     Parameters beyond :class:`OdeSolver`:
     jac : callable ``jac(t, y) -> J`` (shape (n, n), or (m, n, n) for a batch), or None for a
         forward-difference Jacobian. With ``vectorized=True`` that costs one call of ``fun`` on a
-        stack of n + 1 states (or m (n + 1) for a batch); otherwise n + 1 calls.
-    vectorized : whether ``fun`` accepts a leading batch axis.
+        stack of n + 1 states (m (n + 1) for a batch); otherwise n calls (single state only).
+    vectorized : whether ``fun`` accepts a leading batch axis (required for a batch of states).
     autonomous : when False, df/dt is estimated by a forward difference in t (one more call).
     """
 
     order = 4
     error_estimator_order = 3
+    MAX_FACTOR = 6.0  # rodas.f: 0.2 <= h_new / h <= 6
     gamma = 0.25
     c = np.array([0.0, 0.386, 0.21, 0.63, 1.0, 1.0])
     d = np.array([0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0])
@@ -111,15 +123,22 @@ class RODAS4(OdeSolver):
         delta = np.sqrt(np.finfo(float).eps) * np.maximum(np.abs(y), scale)
         # make the perturbation exactly representable so that (y + delta) - y == delta
         delta = (y + delta) - y
-        eye = np.eye(n)
+        # rows 0..n-1 perturb one component each; row n is the base point, evaluated in the same
+        # call so that a vectorised fun's rounding (which may differ from its single-state path)
+        # cancels in the differences
+        eye = np.vstack([np.eye(n), np.zeros((1, n))])
         if y.ndim == 1:
             ys = y[None, :] + eye * delta[None, :]
-            fs = self._fun(t, ys) if self.vectorized else np.array([self._fun(t, row) for row in ys])
-            return ((fs - f[None, :]) / delta[:, None]).T
+            if self.vectorized:
+                fs = self._fun(t, ys)
+                base = fs[n]
+            else:
+                fs, base = np.array([self._fun(t, row) for row in ys[:n]]), f
+            return ((fs[:n] - base[None, :]) / delta[:, None]).T
         m = y.shape[0]
-        ys = (y[:, None, :] + eye[None] * delta[:, None, :]).reshape(m * n, n)
-        fs = self._fun(t, ys).reshape(m, n, n)
-        return np.swapaxes((fs - f[:, None, :]) / delta[:, :, None], 1, 2)
+        ys = (y[:, None, :] + eye[None] * delta[:, None, :]).reshape(m * (n + 1), n)
+        fs = self._fun(t, ys).reshape(m, n + 1, n)
+        return np.swapaxes((fs[:, :n] - fs[:, n:]) / delta[:, :, None], 1, 2)
 
     def _time_derivative(self, t: float, y: np.ndarray, f: np.ndarray) -> np.ndarray:
         dt = np.sqrt(np.finfo(float).eps) * max(abs(t), 1e-3)
@@ -144,15 +163,19 @@ class RODAS4(OdeSolver):
             E = eye / (h * self.gamma) - J
             lu = _Factorised(E)
             self.nlu += 1
+            if not lu.batched and lu.singular:
+                self.nrejected += 1
+                h_abs *= 0.5
+                continue
             k = np.empty((6, *y.shape))
             ok = True
             for i in range(6):
                 if i == 0:
                     fi = f
                 else:
-                    yi = y + np.tensordot(self.a[i, :i], k[:i], axes=(0, 0))
+                    yi = y + _combine(self.a[i, :i], k[:i])
                     fi = self._fun(t + self.c[i] * h, yi)
-                rhs = fi + np.tensordot(self.C[i, :i], k[:i], axes=(0, 0)) / h if i else fi.copy()
+                rhs = fi + _combine(self.C[i, :i], k[:i]) / h if i else fi.copy()
                 if ft is not None and self.d[i] != 0:
                     rhs = rhs + h * self.d[i] * ft
                 k[i] = lu.solve(rhs)
@@ -160,7 +183,7 @@ class RODAS4(OdeSolver):
                     ok = False
                     break
             if ok:
-                y_new = y + np.tensordot(self.m, k, axes=(0, 0))
+                y_new = y + _combine(self.m, k)
                 norm = self.error_norm(k[5], y, y_new)
             else:
                 norm = np.inf
@@ -188,6 +211,6 @@ class RODAS4(OdeSolver):
         return True, None
 
     def _dense_output_impl(self) -> DenseOutput:
-        H1 = np.tensordot(self.H[0], self._k, axes=(0, 0))
-        H2 = np.tensordot(self.H[1], self._k, axes=(0, 0))
+        H1 = _combine(self.H[0], self._k)
+        H2 = _combine(self.H[1], self._k)
         return RosenbrockDenseOutput(self.t_old, self.t, self.y_old, self.y, H1, H2)

@@ -17,9 +17,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
-LN10 = float(np.log(10.0))
+from sehb_cli.physics.xp import array
+
+LN10 = math.log(10.0)
 
 
 @dataclass(frozen=True)
@@ -48,31 +52,36 @@ class FrictionModel:
     mu_zero: float = 0.3
     speed_clamp: float = 1.0
 
-    def power_law(self, pressure, speed):
+    def power_law(self, pressure, speed, xp=array):
         """mu and d mu / d p of the power law, [-] and [1/Pa], [PTMC07] Eqs. 14 to 16."""
-        pr = np.asarray(pressure, dtype=float) / self.reference_pressure
-        x = 1.0 + np.maximum(speed, self.speed_clamp) / self.reference_speed
-        ln_x = np.log(x)
+        pr = pressure / self.reference_pressure
+        x = 1.0 + xp.maximum(speed, self.speed_clamp) / self.reference_speed
+        ln_x = xp.log(x)
         b = self.exponent_coefficient * pr**self.exponent_power  # [PTMC07] Eq. 16, b
         ln_mu = self.intercept_coefficient * pr * LN10 + b * ln_x  # Eq. 15 with log10 a = c_a p/p0
-        mu = np.exp(ln_mu)
+        mu = xp.exp(ln_mu)
         dln_mu_dpr = self.intercept_coefficient * LN10 + self.exponent_power * b / pr * ln_x
         return mu, mu * dln_mu_dpr / self.reference_pressure
 
-    def mu(self, pressure, speed):
-        """Friction coefficient at pad surface pressure [Pa] and sliding speed [m/s], [-]."""
-        p = np.maximum(np.asarray(pressure, dtype=float), 0.0)
+    def mu(self, pressure, speed, xp=array):
+        """Friction coefficient at pad surface pressure [Pa] and sliding speed [m/s], [-].
+
+        Arrays broadcast; with ``xp=sehb_cli.physics.xp.scalar`` floats in, a float out."""
+        scalar_input = xp is not array
+        p = xp.maximum(pressure if scalar_input else np.asarray(pressure, dtype=float), 0.0)
         p1 = self.pressure_min
-        law, _ = self.power_law(np.maximum(p, p1), speed)
-        f1, m1 = self.power_law(p1, speed)
-        t = np.minimum(p / p1, 1.0)
+        law, _ = self.power_law(xp.maximum(p, p1), speed, xp)
+        f1, m1 = self.power_law(p1, speed, xp)
+        t = xp.minimum(p / p1, 1.0)
         # cubic Hermite on [0, p1]: value mu_zero and slope 0 at p = 0, f1 and m1 at p1 ([NOTES] 2)
         cubic = (
             (2 * t**3 - 3 * t**2 + 1) * self.mu_zero + (-2 * t**3 + 3 * t**2) * f1 + (t**3 - t**2) * p1 * m1
         )
         # differs from [NOTES] 2: at high sliding speed the Hermite cubic dips below mu_zero
         # (0.281 at 1 bar, 17.75 m/s); floored so that the paper's "minimum friction value" holds
-        out = np.where(p < p1, np.maximum(cubic, self.mu_zero), law)
+        out = xp.where(p < p1, xp.maximum(cubic, self.mu_zero), law)
+        if scalar_input:
+            return out
         return float(out) if np.ndim(out) == 0 else out
 
     def in_validity(self, pressure) -> bool:

@@ -1,0 +1,191 @@
+"""Parameters of the nonlinear brake model, in SI, derived from a spec ([PTMC07] Sec. 4, Fig. 6).
+
+A :class:`BrakeParameters` holds floats, or numpy arrays of one length m for a batch of m
+parameter sets integrated together (see :meth:`BrakeParameters.stack`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sehb_cli.physics import brake
+from sehb_cli.spec import Spec
+
+# Numerical regularisation widths: not physical parameters, each far below the scale it smooths.
+FRICTION_SMOOTHING_VELOCITY = 1e-4
+"""Width of the tanh that smooths the sign of the seal friction, [m/s] (creep below breakaway)."""
+STRIBECK_VELOCITY = 5e-3
+"""Velocity over which the friction falls from breakaway to Coulomb, [m/s]."""
+PRELOAD_SMOOTHING_LENGTH = 1e-5
+"""Width of the tanh that smooths the preload of the centring springs, [m]."""
+CONTACT_WIDTH = 1e-6
+"""Width over which the pad contact is smoothed, [m] (c_tot w / 2 = 44 N at zero gap)."""
+END_STOP_STIFFNESS = 1e9
+"""Stiffness of the end stops of both pistons, [N/m]."""
+END_STOP_DAMPING = 1e4
+"""Damping of the end stops, [N s/m]."""
+STROKE_RESERVE = 0.05
+"""Fraction of a supporting chamber's volume left when its piston is on the end stop, [-]."""
+
+
+@dataclass(frozen=True)
+class BrakeParameters:
+    """Everything the right-hand side needs, SI. Chamber A of the supporting cylinder is the one
+    the friction force pressurises in the simulated direction of travel, B the other."""
+
+    # supporting cylinder and calliper
+    gear_ratio: Any
+    area_a: Any
+    area_b: Any
+    volume_a: Any
+    volume_b: Any
+    stroke_a: Any
+    stroke_b: Any
+    support_mass: Any
+    support_breakaway: Any
+    support_coulomb: Any
+    support_viscous: Any
+    support_spring_preload: Any
+    support_spring_rate: Any
+    # actuator and contact
+    actuator_area_bore: Any
+    actuator_area_ring: Any
+    actuator_volume_bore: Any
+    actuator_volume_ring: Any
+    actuator_travel_back: Any
+    actuator_travel_forward: Any
+    actuator_mass: Any
+    actuator_breakaway: Any
+    actuator_coulomb: Any
+    actuator_viscous: Any
+    actuator_spring_force: Any
+    actuator_spring_rate: Any
+    clearance: Any
+    total_stiffness: Any
+    contact_damping: Any
+    pad_area: Any
+    sliding_speed: Any
+    # valve, check valves
+    valve_conductance: Any
+    valve_transition: Any
+    valve_omega: Any
+    valve_damping: Any
+    check_conductance: Any
+    check_cracking: Any
+    check_opening: Any
+    # accumulators and lines
+    hp_capacity: Any
+    hp_gas_volume: Any
+    hp_precharge: Any
+    hp_line_volume: Any
+    lp_capacity: Any
+    lp_gas_volume: Any
+    lp_precharge: Any
+    lp_line_volume: Any
+    gas_exponent: Any
+    hp_initial: Any
+    lp_initial: Any
+    # fluid
+    bulk_modulus: Any
+    air_content: Any
+    atmospheric_pressure: Any
+    # friction coefficient: constant when mu is not None, else the state-dependent model
+    mu: Any
+    friction_model: Any
+    # controller: u = gain (reference - F_measured), or a fixed opening in open loop
+    gain: Any
+    reference: Any
+    open_loop_opening: Any = None
+    batch: int | None = field(default=None)
+
+    def stack(self, **arrays: Any) -> BrakeParameters:
+        """A batch: the named fields replaced by arrays of one length m (others broadcast)."""
+        lengths = {len(np.atleast_1d(v)) for v in arrays.values()}
+        if len(lengths) != 1:
+            raise ValueError("all varied parameters need the same number of values")
+        (m,) = lengths
+        values = {k: np.asarray(v, dtype=float) for k, v in arrays.items()}
+        return dataclasses.replace(self, **values, batch=m)
+
+    def repeated(self, reps: int) -> BrakeParameters:
+        """The batch with each member repeated ``reps`` times (for Jacobian stacks)."""
+        if self.batch is None:
+            return self
+        changes = {f.name: np.repeat(getattr(self, f.name), reps)
+                   for f in dataclasses.fields(self)
+                   if isinstance(getattr(self, f.name), np.ndarray) and np.ndim(getattr(self, f.name)) == 1}
+        return dataclasses.replace(self, **changes, batch=self.batch * reps)
+
+
+def valve_conductance(spec: Spec) -> float:
+    """B of one metering edge, [m^3/(s sqrt(Pa))]: Q_N / sqrt(dp_edge) ([PTMC07] Eq. 3, [NOTES] 3).
+
+    "per_edge": the rated drop is over one edge (B = 1.78e-8 for 2 l/min at 35 bar);
+    "per_valve": over the two edges in series, so dp_edge = dp_N / 2.
+    """
+    v = spec.valve
+    dp_edge = v.nominal_pressure_drop if v.rating == "per_edge" else v.nominal_pressure_drop / 2.0
+    return v.nominal_flow / math.sqrt(dp_edge)
+
+
+def from_spec(spec: Spec, *, reference: float, direction: str = "forward", speed: float | None = None,
+              mu: float | None = None, gain: float | None = None, open_loop_opening: float | None = None,
+              friction_model: Any = None) -> BrakeParameters:
+    """Model parameters for a resolved spec (cylinders chosen; see :func:`sehb_cli.sizing.resolve`).
+
+    direction : "forward" loads the supporting cylinder's ``forward_side``, "reverse" the other side.
+    speed : vehicle speed [m/s] (default the spec's max_speed); sets the sliding speed.
+    mu : a constant friction coefficient, or None for the state-dependent model ``friction_model``.
+    """
+    sup, act, acc = spec.support_cylinder, spec.actuator, spec.accumulators
+    assert sup.bore is not None and sup.rod is not None and act.bore is not None and act.rod is not None
+    annulus = brake.annulus_area(sup.bore, sup.rod)
+    bore_area = annulus if sup.rod_ends == "double" else brake.circle_area(sup.bore)
+    side = sup.forward_side if direction == "forward" else ("bore" if sup.forward_side == "annulus" else "annulus")
+    area_a, area_b = (annulus, bore_area) if side == "annulus" else (bore_area, annulus)
+    a1 = brake.circle_area(act.bore)
+    a2 = brake.annulus_area(act.bore, act.rod)
+    v_vehicle = spec.vehicle.max_speed if speed is None else speed
+    cv = spec.check_valves
+    return BrakeParameters(
+        gear_ratio=spec.calliper.ratio,
+        area_a=area_a, area_b=area_b,
+        volume_a=sup.chamber_volume, volume_b=sup.chamber_volume,
+        stroke_a=(1 - STROKE_RESERVE) * sup.chamber_volume / area_a,
+        stroke_b=(1 - STROKE_RESERVE) * sup.chamber_volume / area_b,
+        support_mass=sup.mass, support_breakaway=sup.breakaway_force, support_coulomb=sup.coulomb_force,
+        support_viscous=sup.viscous_friction, support_spring_preload=sup.spring_preload,
+        support_spring_rate=sup.spring_rate,
+        actuator_area_bore=a1, actuator_area_ring=a2,
+        actuator_volume_bore=act.dead_volume + a1 * act.piston_position,
+        actuator_volume_ring=act.dead_volume + a2 * (act.stroke - act.piston_position),
+        actuator_travel_back=act.piston_position, actuator_travel_forward=act.stroke - act.piston_position,
+        actuator_mass=act.mass, actuator_breakaway=act.breakaway_force, actuator_coulomb=act.coulomb_force,
+        actuator_viscous=act.viscous_friction, actuator_spring_force=act.spring_force,
+        actuator_spring_rate=act.spring_rate, clearance=act.clearance,
+        total_stiffness=brake.total_stiffness(
+            brake.pad_stiffness(spec.pads.lining_modulus, spec.pads.area, spec.pads.thickness),
+            spec.stiffness.combined),
+        contact_damping=spec.stiffness.damping, pad_area=spec.pads.area,
+        sliding_speed=brake.sliding_speed(v_vehicle, spec.wheel.diameter_new, spec.disc.friction_radius),
+        valve_conductance=valve_conductance(spec), valve_transition=spec.valve.transition_pressure,
+        valve_omega=2 * math.pi * spec.valve.natural_frequency, valve_damping=spec.valve.damping,
+        check_conductance=cv.nominal_flow / math.sqrt(cv.nominal_pressure_drop),
+        check_cracking=cv.cracking_pressure, check_opening=cv.opening_pressure,
+        hp_capacity=acc.high_pressure_capacity, hp_gas_volume=acc.high_pressure_gas_volume,
+        hp_precharge=acc.high_pressure_precharge, hp_line_volume=acc.high_pressure_line_volume,
+        lp_capacity=acc.low_pressure_capacity, lp_gas_volume=acc.low_pressure_gas_volume,
+        lp_precharge=acc.low_pressure_precharge, lp_line_volume=acc.low_pressure_line_volume,
+        gas_exponent=acc.polytropic_exponent, hp_initial=acc.high_pressure_initial,
+        lp_initial=acc.low_pressure_initial,
+        bulk_modulus=spec.fluid.bulk_modulus, air_content=spec.fluid.air_content,
+        atmospheric_pressure=spec.fluid.atmospheric_pressure,
+        mu=mu, friction_model=friction_model,
+        gain=spec.controller.gain if gain is None else gain, reference=reference,
+        open_loop_opening=open_loop_opening,
+    )
