@@ -172,3 +172,18 @@ def _drop_none(value: Any) -> Any:
     if isinstance(value, list):
         return [_drop_none(v) for v in value]
     return value
+
+
+def write_csv(path: Path, columns: dict[str, Any], units: dict[str, str], *, force: bool = False) -> None:
+    """Write equal-length columns as CSV with a header ``name [unit]``; refuses to overwrite."""
+    import numpy as np
+
+    if path.exists() and not force:
+        raise SpecError(f"{path}: exists; not overwritten (use --force to replace it)")
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    header = ",".join(f"{n} [{units.get(n, '1')}]" for n in names)
+    try:
+        np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9g")
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be written: {exc}") from None

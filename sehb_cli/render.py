@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
@@ -160,3 +161,105 @@ def summarise_defaults(paths: Sequence[str], whole_sections: Sequence[str] = ())
     parts = [f"[{name}]" for name in whole_sections]
     parts.extend(path for path in paths if path.partition(".")[0] not in whole_sections)
     return ", ".join(parts)
+
+
+# --- simulate ----------------------------------------------------------------------------------
+
+METRIC_ROWS = (
+    # name, label, SI unit for display
+    ("time_to_contact", "Pads touch the disc", "s"),
+    ("time_to_breakaway", "Supporting piston breaks away", "s"),
+    ("time_to_first_force", "First force (2 % of step)", "s"),
+    ("time_to_accumulator_block", "HP accumulator on block", "s"),
+    ("rise_time_10_90", "Rise time 10-90 %", "s"),
+    ("time_to_band", "Enters the settling band", "s"),
+    ("settling_time", "Settling time (stays in band)", "s"),
+    ("overshoot", "Overshoot", "%"),
+    ("steady_state_error", "Steady-state error", "%"),
+    ("final_support_force", "Supporting force (measured) at end", "N"),
+    ("final_friction_force", "Friction force at end", "N"),
+    ("final_normal_force", "Normal force at end", "N"),
+    ("final_mu", "Friction coefficient at end", "1"),
+    ("peak_support_pressure", "Peak supporting pressure", "Pa"),
+    ("peak_hp_pressure", "Peak high-pressure line", "Pa"),
+    ("peak_actuator_pressure", "Peak actuator pressure (piston face)", "Pa"),
+    ("valve_saturated_time", "Time with the valve saturated", "s"),
+)
+
+
+def _metric_text(value, unit: str) -> tuple[str, str]:
+    if value is None:
+        return "never", ""
+    if isinstance(value, bool):
+        return ("yes" if value else "no"), ""
+    if unit == "s":
+        return f"{value * 1e3:,.1f}", "ms"
+    if unit == "%":
+        return f"{value * 100:.2f}", "%"
+    if unit == "N":
+        return f"{value:,.0f}", "N"
+    if unit == "Pa":
+        return f"{value / 1e5:.1f}", "bar"
+    return f"{value:.3f}", ""
+
+
+def render_step_response(console: Console, response, source: str) -> None:
+    """The report of ``sehb simulate``: what ran, the metrics, a terminal plot, checks, a verdict."""
+    o, stats = response.options, response.integrator
+    friction = "constant mu = %g" % response.params.mu if response.params.mu is not None else "state-dependent mu"
+    console.print(Text.assemble(("SEHB step response", "bold"), f"  {source}"))
+    console.print(f"step {o.step:,.0f} N at t = 0 from a released brake, gain "
+                  f"{response.params.gain:g} 1/N, {friction}, {o.direction} travel, sliding speed "
+                  f"{response.params.sliding_speed:.2f} m/s, {o.t_end:g} s")
+    table = Table(title="Response", title_justify="left", show_edge=False, pad_edge=False)
+    table.add_column("metric", style="bold", no_wrap=True)
+    table.add_column("value", justify="right", no_wrap=True)
+    table.add_column("unit", no_wrap=True)
+    for name, label, unit in METRIC_ROWS:
+        number, shown = _metric_text(response.metrics.get(name), unit)
+        table.add_row(label, number, shown)
+    console.print(table)
+    console.print(terminal_plot(response.t, response.signals["support_force"], response.signals["opening"],
+                                o.step))
+    if response.checks:
+        console.print(checks_table(response.checks))
+    for notice in response.notices:
+        console.print(Text("note: ", style="yellow") + Text(notice))
+    console.print(f"integrator {stats['method']}: {stats['steps']} steps ({stats['rejected']} rejected), "
+                  f"{stats['rhs_evaluations']} right-hand sides, {stats['wall_time']:.2f} s")
+    if response.checks:
+        console.print(verdict(response.checks))
+
+
+def terminal_plot(t, force, opening, step: float, width: int = 72, height: int = 14) -> Text:
+    """Supporting force (#, left axis in kN) and valve opening (., right axis -1..1) over time."""
+    t = np.asarray(t)
+    f_max = max(float(np.max(force)), step) * 1.05
+    f_min = min(float(np.min(force)), 0.0)
+    grid = [[" "] * width for _ in range(height)]
+    cols = np.minimum(((t - t[0]) / (t[-1] - t[0]) * (width - 1)).astype(int), width - 1)
+
+    def row_of(value, lo, hi):
+        return int(round((hi - value) / (hi - lo) * (height - 1))) if hi > lo else height - 1
+
+    ref_row = row_of(step, f_min, f_max)
+    for c in range(width):
+        grid[ref_row][c] = "-"
+    for c in range(width):
+        sel = cols == c
+        if not np.any(sel):
+            continue
+        for r in {row_of(v, -1.0, 1.0) for v in (float(np.min(opening[sel])), float(np.max(opening[sel])))}:
+            grid[r][c] = "."
+        lo, hi = row_of(float(np.max(force[sel])), f_min, f_max), row_of(float(np.min(force[sel])), f_min, f_max)
+        for r in range(lo, hi + 1):
+            grid[r][c] = "#"
+    lines = []
+    for r in range(height):
+        f_label = f"{(f_max - r * (f_max - f_min) / (height - 1)) / 1e3:6.1f} |" if r % 3 == 0 or r == height - 1 else "       |"
+        y_label = f"| {1 - 2 * r / (height - 1):+.1f}" if r % 3 == 0 or r == height - 1 else "|"
+        lines.append(f_label + "".join(grid[r]) + y_label)
+    axis = f"       0{'':>{width - 12}}{t[-1] * 1e3:.0f} ms"
+    text = Text("supporting force [kN] (#), reference (-), valve opening y/y_max (.)\n", style="dim")
+    text.append("\n".join(lines) + "\n" + axis)
+    return text

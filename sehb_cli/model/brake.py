@@ -36,8 +36,28 @@ STATES = ("x_support", "v_support", "p_a", "p_b", "p_hp", "p_lp", "spool", "spoo
           "v_actuator", "p_bore", "p_ring")
 INDEX = {name: i for i, name in enumerate(STATES)}
 N_STATES = len(STATES)
+_DEPENDS = {
+    # each state's rate and the states it depends on, read off the equations in ``evaluate``
+    "x_support": ("v_support",),
+    "v_support": ("x_support", "v_support", "p_a", "p_b", "x_actuator", "v_actuator"),
+    "p_a": ("x_support", "v_support", "p_a", "p_hp", "p_lp"),
+    "p_b": ("x_support", "v_support", "p_b", "p_hp", "p_lp"),
+    "p_hp": ("p_a", "p_b", "p_hp", "spool", "p_bore", "p_ring"),
+    "p_lp": ("p_a", "p_b", "p_lp", "spool", "p_bore", "p_ring"),
+    "spool": ("spool_rate",),
+    "spool_rate": ("spool", "spool_rate", "p_a", "p_b"),
+    "x_actuator": ("v_actuator",),
+    "v_actuator": ("x_actuator", "v_actuator", "p_bore", "p_ring"),
+    "p_bore": ("p_hp", "p_lp", "spool", "x_actuator", "v_actuator", "p_bore"),
+    "p_ring": ("p_hp", "p_lp", "spool", "x_actuator", "v_actuator", "p_ring"),
+}
 SCALES = np.array([1e-3, 1e-2, 1e6, 1e6, 1e6, 1e6, 1.0, 100.0, 1e-3, 1e-2, 1e6, 1e6])
 """Typical magnitude of each state, for absolute tolerances (atol = rtol * SCALES by default)."""
+
+
+JAC_SPARSITY = np.array([[state in _DEPENDS[row] for state in STATES] for row in STATES])
+"""Structural sparsity of d(rate)/d(state): rows are rates, columns states (a test checks it
+against finite differences over random states)."""
 
 
 def initial_state(p: BrakeParameters) -> np.ndarray:

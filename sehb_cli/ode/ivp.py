@@ -7,7 +7,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.optimize
 
 from sehb_cli.ode.base import DenseOutput, OdeSolver
 from sehb_cli.ode.rk import DOPRI5, RK4
@@ -117,4 +116,34 @@ def _locate(event: Event, sol: DenseOutput, t_old: float, t_new: float) -> float
         return t_old
     if np.sign(g_a) == np.sign(g_b):  # the interpolant misses the sign change: take the step end
         return t_new
-    return float(scipy.optimize.brentq(lambda t: event.g(t, sol(t)), t_old, t_new, xtol=4 * np.finfo(float).eps))
+    return illinois(lambda t: event.g(t, sol(t)), t_old, t_new, g_a, g_b)
+
+
+def illinois(g: Callable[[float], float], a: float, b: float, g_a: float, g_b: float, max_iter: int = 100) -> float:
+    """Root of g in [a, b] (g_a, g_b of opposite sign) by the Illinois variant of regula falsi.
+
+    Superlinear (order 1.44) and bracketing [Dowell & Jarratt, BIT 11 (1971) 168]; converges to
+    a few ulp of the root. Used for event location on a step's dense output (cheap to evaluate),
+    where importing scipy.optimize would cost more than the search.
+    """
+    side = 0
+    tol = 4 * np.finfo(float).eps * max(abs(a), abs(b), 1.0)
+    c = a
+    for _ in range(max_iter):
+        if abs(b - a) <= tol:
+            break
+        c = (a * g_b - b * g_a) / (g_b - g_a)
+        g_c = g(c)
+        if g_c == 0:
+            return c
+        if np.sign(g_c) == np.sign(g_b):
+            b, g_b = c, g_c
+            if side == -1:
+                g_a /= 2
+            side = -1
+        else:
+            a, g_a = c, g_c
+            if side == 1:
+                g_b /= 2
+            side = 1
+    return float(c)

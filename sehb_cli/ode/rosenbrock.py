@@ -21,6 +21,22 @@ from scipy.linalg import lapack
 from sehb_cli.ode.base import DenseOutput, OdeSolver
 
 
+def column_groups(sparsity: np.ndarray) -> list[list[int]]:
+    """Greedy partition of the columns into groups with disjoint row sets (structurally orthogonal)."""
+    groups: list[list[int]] = []
+    rows_of: list[np.ndarray] = []
+    for j in range(sparsity.shape[1]):
+        for g, rows in zip(groups, rows_of):
+            if not np.any(rows & sparsity[:, j]):
+                g.append(j)
+                rows |= sparsity[:, j]
+                break
+        else:
+            groups.append([j])
+            rows_of.append(sparsity[:, j].copy())
+    return groups
+
+
 def _combine(weights: np.ndarray, stages: np.ndarray) -> np.ndarray:
     """sum_j w_j k_j over the first axis of ``stages`` (matmul: cheaper than tensordot here)."""
     return (weights @ stages.reshape(len(weights), -1)).reshape(stages.shape[1:])
@@ -71,6 +87,9 @@ class RODAS4(OdeSolver):
         stack of n + 1 states (m (n + 1) for a batch); otherwise n calls (single state only).
     vectorized : whether ``fun`` accepts a leading batch axis (required for a batch of states).
     autonomous : when False, df/dt is estimated by a forward difference in t (one more call).
+    jac_sparsity : optional boolean (n, n) structure of the Jacobian; columns whose rows do not
+        overlap are then perturbed together [Curtis, Powell, Reid, IMA J. Appl. Math. 13 (1974)
+        117], so a single-state Jacobian costs one call per group instead of one per column.
     """
 
     order = 4
@@ -102,10 +121,12 @@ class RODAS4(OdeSolver):
     """Dense-output coefficients (rows H1, H2 of rodas.f's CONT) over k_1 .. k_6."""
 
     def __init__(self, fun, t0, y0, t_bound, *, jac=None, vectorized: bool = True, autonomous: bool = True,
-                 **kwargs):
+                 jac_sparsity=None, **kwargs):
         self.jac = jac
         self.vectorized = vectorized
         self.autonomous = autonomous
+        self.sparsity = None if jac_sparsity is None else np.asarray(jac_sparsity, dtype=bool)
+        self.groups = None if jac_sparsity is None else column_groups(self.sparsity)
         super().__init__(fun, t0, y0, t_bound, **kwargs)
         self._J: np.ndarray | None = None
         self._ft: np.ndarray | None = None
@@ -127,6 +148,16 @@ class RODAS4(OdeSolver):
         # call so that a vectorised fun's rounding (which may differ from its single-state path)
         # cancels in the differences
         eye = np.vstack([np.eye(n), np.zeros((1, n))])
+        if y.ndim == 1 and self.groups is not None and not self.vectorized:
+            J = np.zeros((n, n))
+            for group in self.groups:
+                step = np.zeros(n)
+                step[group] = delta[group]
+                df = self._fun(t, y + step) - f
+                for j in group:
+                    rows = self.sparsity[:, j]
+                    J[rows, j] = df[rows] / delta[j]
+            return J
         if y.ndim == 1:
             ys = y[None, :] + eye * delta[None, :]
             if self.vectorized:

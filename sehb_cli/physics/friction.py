@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import functools
 import math
 
 import numpy as np
@@ -71,7 +72,7 @@ class FrictionModel:
         p = xp.maximum(pressure if scalar_input else np.asarray(pressure, dtype=float), 0.0)
         p1 = self.pressure_min
         law, _ = self.power_law(xp.maximum(p, p1), speed, xp)
-        f1, m1 = self.power_law(p1, speed, xp)
+        f1, m1 = self._at_lower_limit(speed) if isinstance(speed, float) else self.power_law(p1, speed, xp)
         t = xp.minimum(p / p1, 1.0)
         # cubic Hermite on [0, p1]: value mu_zero and slope 0 at p = 0, f1 and m1 at p1 ([NOTES] 2)
         cubic = (
@@ -83,6 +84,13 @@ class FrictionModel:
         if scalar_input:
             return out
         return float(out) if np.ndim(out) == 0 else out
+
+    @functools.lru_cache(maxsize=64)  # noqa: B019 - frozen and hashable: the cache is per model and speed
+    def _at_lower_limit(self, speed: float) -> tuple[float, float]:
+        """Value and slope of the power law at pressure_min for one sliding speed (cached)."""
+        from sehb_cli.physics.xp import scalar
+
+        return self.power_law(self.pressure_min, speed, scalar)
 
     def in_validity(self, pressure) -> bool:
         """True where the pressure lies inside the range the fit was made on."""

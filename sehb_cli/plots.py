@@ -1,0 +1,58 @@
+"""Optional matplotlib figures (the ``[plot]`` extra). Imported only when a plot is asked for."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from sehb_cli.errors import SpecError
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise SpecError("--plot needs matplotlib: install the plot extra, pip install 'sehb[plot]'") from None
+    return plt
+
+
+def step_response_figure(response: Any, path: Path, *, force: bool = False, title: str = "") -> None:
+    """Forces, pressures and valve opening of a step response, as in [PTMC07] Fig. 10."""
+    if path.exists() and not force:
+        raise SpecError(f"{path}: exists; not overwritten (use --force to replace it)")
+    plt = _pyplot()
+    t = response.t * 1e3
+    s, y = response.signals, response.states
+    fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    axes[0].plot(t, s["support_force"] / 1e3, label="supporting force (measured)")
+    axes[0].plot(t, s["support_force_total"] / 1e3, "--", label="friction force / i_L")
+    axes[0].axhline(response.options.step / 1e3, color="k", lw=0.8, ls=":", label="reference")
+    axes[0].set_ylabel("force [kN]")
+    for name, label in (("p_a", "supporting chamber A"), ("p_hp", "high-pressure line"),
+                        ("p_bore", "actuator piston face"), ("p_ring", "actuator ring")):
+        from sehb_cli.model.brake import INDEX
+
+        axes[1].plot(t, y[:, INDEX[name]] / 1e5, label=label)
+    axes[1].set_ylabel("pressure [bar]")
+    axes[2].plot(t, s["opening"], label="valve opening y / y_max")
+    axes[2].plot(t, s["mu"], label="friction coefficient")
+    axes[2].set_xlabel("time after the step [ms]")
+    for name, value in response.events.items():
+        if value is not None:
+            for ax in axes:
+                ax.axvline(value * 1e3, color="grey", lw=0.6, ls="--")
+            axes[0].annotate(name.replace("_", " "), (value * 1e3, 0), rotation=90, fontsize=7, va="bottom")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(title or "SEHB step response")
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be written: {exc}") from None
+    finally:
+        plt.close(fig)
