@@ -187,7 +187,7 @@ def simulate(
                                            "forward_side, 'reverse' the other.")] = "forward",
     method: Annotated[str, typer.Option("--method", help="Integrator: rodas4 (stiff, default), dopri5, rk4.")]
     = "rodas4",
-    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance of the integrator.")] = 2e-5,
+    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance of the integrator.")] = 1e-5,
     max_step: Annotated[str | None, typer.Option("--max-step", help="Largest step, e.g. '1 ms' (the step "
                                                  "of rk4).", show_default=False)] = None,
     valve_open: Annotated[float | None, typer.Option("--valve-open", help="Open loop: hold the valve at this "

@@ -28,7 +28,7 @@ DEFAULT_METHOD = "rodas4"
 """RODAS4: the plant is stiff (eigenvalues to -6e5 1/s, NOTES 5), so explicit methods are held to
 microsecond steps by stability; an L-stable Rosenbrock method takes steps set by accuracy alone,
 with one Jacobian and one LU per step and no Newton iteration (see the benchmark in the README)."""
-DEFAULT_RTOL = 2e-5
+DEFAULT_RTOL = 1e-5
 """Relative tolerance: keeps the supporting force within 0.1 % of the step of a tight reference."""
 BREAKAWAY_TRAVEL = 1e-4
 """Supporting-piston travel that marks its breakaway, [m] (0.1 mm: beyond the creep of the

@@ -47,3 +47,10 @@ def test_speed_is_clamped_towards_standstill():
 def test_validity_flag():
     assert MODEL.in_validity(2e5) and MODEL.in_validity(5e5)
     assert not MODEL.in_validity(1.99e5) and not MODEL.in_validity(5.01e5)
+
+
+def test_held_at_the_edge_above_the_fitted_range():
+    """Departure: above pressure_max mu keeps its edge value instead of the extrapolated power law."""
+    for v in (5.0, 17.75):
+        assert MODEL.mu(18e5, v) == pytest.approx(MODEL.mu(5e5, v))
+        assert MODEL.power_law(18e5, v)[0] < 0.2  # what extrapolation would give

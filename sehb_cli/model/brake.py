@@ -206,9 +206,13 @@ class BrakeModel:
         raise ValueError(f"state batch of {rows} rows does not fit a parameter batch of {m}")
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        if self.params.batch is None and y.ndim == 2:
-            return evaluate(t, y, self.params)  # a stack of states of one parameter set
-        return evaluate(t, y, self._params_for(y))
+        params = self.params if (self.params.batch is None or y.ndim == 1) else self._params_for(y)
+        try:
+            return evaluate(t, y, params)
+        except (OverflowError, ZeroDivisionError, ValueError):
+            # floats raise where numpy returns inf or nan: a state this far off is non-finite, which
+            # the integrators answer by rejecting the step (or failing cleanly)
+            return np.full(y.shape, np.nan)
 
     def signals(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:
         """Derived signals (forces, mu, valve, accumulator volumes) along states y of shape (k, 12)."""

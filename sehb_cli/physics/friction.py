@@ -9,7 +9,8 @@ into mu = 0.3": here the cubic Hermite with value ``mu_zero`` and zero slope at 
 model's value and slope at the lower limit, fully fixed by those four conditions ([NOTES] 2),
 floored at ``mu_zero`` (a labelled departure, see :meth:`FrictionModel.mu`).
 Towards v = 0 the power law overshoots (0.6 to 0.8), so v is clamped at ``v_clamp``. Above the
-valid range the power law is extrapolated as it stands (flagged by :func:`in_validity`).
+valid range the paper says nothing; extrapolated, the power law falls to mu = 0.13 at 18 bar, so mu
+is held at its value at ``pressure_max`` there (a labelled departure; :func:`in_validity` flags it).
 All functions accept numpy arrays (a leading batch axis) as well as floats.
 """
 
@@ -71,7 +72,9 @@ class FrictionModel:
         scalar_input = xp is not array
         p = xp.maximum(pressure if scalar_input else np.asarray(pressure, dtype=float), 0.0)
         p1 = self.pressure_min
-        law, _ = self.power_law(xp.maximum(p, p1), speed, xp)
+        # differs from extrapolating Eq. 16 above pressure_max, which sends mu to 0.13 at 18 bar (below
+        # the self-energisation limit of the prototype): held at its value at the edge of the fit
+        law, _ = self.power_law(xp.minimum(xp.maximum(p, p1), self.pressure_max), speed, xp)
         f1, m1 = self._at_lower_limit(speed) if isinstance(speed, float) else self.power_law(p1, speed, xp)
         t = xp.minimum(p / p1, 1.0)
         # cubic Hermite on [0, p1]: value mu_zero and slope 0 at p = 0, f1 and m1 at p1 ([NOTES] 2)
