@@ -153,49 +153,119 @@ def _mu_change(text: str | None) -> tuple[float, float] | None:
     try:
         mu = float(value)
     except ValueError:
-        raise UnitError(f"--mu-change: '{value}' is not a number; expected TIME:MU such as '0.4s:0.45'") from None
+        raise UnitError(
+            f"--mu-change: '{value}' is not a number; expected TIME:MU such as '0.4s:0.45'"
+        ) from None
     return _quantity_option(when, "s", "--mu-change"), mu
 
 
-UNITS = {"t": "s", "x_support": "m", "v_support": "m/s", "p_a": "Pa", "p_b": "Pa", "p_hp": "Pa", "p_lp": "Pa",
-         "spool": "1", "spool_rate": "1/s", "x_actuator": "m", "v_actuator": "m/s", "p_bore": "Pa", "p_ring": "Pa",
-         "support_force": "N", "support_force_total": "N", "normal_force": "N", "friction_force": "N", "mu": "1",
-         "command": "1", "opening": "1", "hp_accumulator_volume": "m^3", "lp_accumulator_volume": "m^3",
-         "pad_pressure": "Pa", "q_valve_in": "m^3/s", "q_hp_in": "m^3/s"}
+UNITS = {
+    "t": "s",
+    "x_support": "m",
+    "v_support": "m/s",
+    "p_a": "Pa",
+    "p_b": "Pa",
+    "p_hp": "Pa",
+    "p_lp": "Pa",
+    "spool": "1",
+    "spool_rate": "1/s",
+    "x_actuator": "m",
+    "v_actuator": "m/s",
+    "p_bore": "Pa",
+    "p_ring": "Pa",
+    "support_force": "N",
+    "support_force_total": "N",
+    "normal_force": "N",
+    "friction_force": "N",
+    "mu": "1",
+    "command": "1",
+    "opening": "1",
+    "hp_accumulator_volume": "m^3",
+    "lp_accumulator_volume": "m^3",
+    "pad_pressure": "Pa",
+    "q_valve_in": "m^3/s",
+    "q_hp_in": "m^3/s",
+}
 
 
 @app.command()
 def simulate(
     spec: SpecArg = None,
-    step: Annotated[str | None, typer.Option("--step", help="Supporting-force reference stepped at t = 0, "
-                                             "e.g. 5000N. Default: the design supporting force of the sizing.",
-                                             show_default=False)] = None,
+    step: Annotated[
+        str | None,
+        typer.Option(
+            "--step",
+            help="Supporting-force reference stepped at t = 0, "
+            "e.g. 5000N. Default: the design supporting force of the sizing.",
+            show_default=False,
+        ),
+    ] = None,
     t_end: Annotated[str, typer.Option("--t-end", help="Simulated time after the step.")] = "0.6 s",
-    gain: Annotated[str | None, typer.Option("--gain", help="P gain K_R, e.g. '0.9e-3 1/N' (default: the "
-                                             "spec's controller.gain).", show_default=False)] = None,
-    friction: Annotated[str | None, typer.Option("--friction", help="'constant' (mu_min, or --mu) or "
-                                                 "'state-dependent' (default: the spec's friction.model).",
-                                                 show_default=False)] = None,
-    mu: Annotated[float | None, typer.Option("--mu", help="Constant friction coefficient (implies "
-                                             "--friction constant).", show_default=False)] = None,
-    mu_change: Annotated[str | None, typer.Option("--mu-change", help="Change the friction coefficient "
-                                                  "during braking, TIME:MU, e.g. '0.4s:0.45'.",
-                                                  show_default=False)] = None,
-    speed: Annotated[str | None, typer.Option("--speed", help="Vehicle speed, e.g. '80 km/h' (default: "
-                                              "max_speed).", show_default=False)] = None,
-    direction: Annotated[str, typer.Option("--direction", help="'forward' loads the supporting cylinder's "
-                                           "forward_side, 'reverse' the other.")] = "forward",
-    method: Annotated[str, typer.Option("--method", help="Integrator: rodas4 (stiff, default), dopri5, rk4.")]
-    = "rodas4",
+    gain: Annotated[
+        str | None,
+        typer.Option(
+            "--gain",
+            help="P gain K_R, e.g. '0.9e-3 1/N' (default: the spec's controller.gain).",
+            show_default=False,
+        ),
+    ] = None,
+    friction: Annotated[
+        str | None,
+        typer.Option(
+            "--friction",
+            help="'constant' (mu_min, or --mu) or 'state-dependent' (default: the spec's friction.model).",
+            show_default=False,
+        ),
+    ] = None,
+    mu: Annotated[
+        float | None,
+        typer.Option(
+            "--mu", help="Constant friction coefficient (implies --friction constant).", show_default=False
+        ),
+    ] = None,
+    mu_change: Annotated[
+        str | None,
+        typer.Option(
+            "--mu-change",
+            help="Change the friction coefficient during braking, TIME:MU, e.g. '0.4s:0.45'.",
+            show_default=False,
+        ),
+    ] = None,
+    speed: Annotated[
+        str | None,
+        typer.Option(
+            "--speed", help="Vehicle speed, e.g. '80 km/h' (default: max_speed).", show_default=False
+        ),
+    ] = None,
+    direction: Annotated[
+        str,
+        typer.Option(
+            "--direction", help="'forward' loads the supporting cylinder's forward_side, 'reverse' the other."
+        ),
+    ] = "forward",
+    method: Annotated[
+        str, typer.Option("--method", help="Integrator: rodas4 (stiff, default), dopri5, rk4.")
+    ] = "rodas4",
     rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance of the integrator.")] = 1e-5,
-    max_step: Annotated[str | None, typer.Option("--max-step", help="Largest step, e.g. '1 ms' (the step "
-                                                 "of rk4).", show_default=False)] = None,
-    valve_open: Annotated[float | None, typer.Option("--valve-open", help="Open loop: hold the valve at this "
-                                                     "opening (-1..1), no controller.", show_default=False)] = None,
-    csv: Annotated[Path | None, typer.Option("--csv", help="Write every state and signal over time.",
-                                             show_default=False)] = None,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write a PNG figure (needs the [plot] extra).",
-                                              show_default=False)] = None,
+    max_step: Annotated[
+        str | None,
+        typer.Option("--max-step", help="Largest step, e.g. '1 ms' (the step of rk4).", show_default=False),
+    ] = None,
+    valve_open: Annotated[
+        float | None,
+        typer.Option(
+            "--valve-open",
+            help="Open loop: hold the valve at this opening (-1..1), no controller.",
+            show_default=False,
+        ),
+    ] = None,
+    csv: Annotated[
+        Path | None, typer.Option("--csv", help="Write every state and signal over time.", show_default=False)
+    ] = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="Write a PNG figure (needs the [plot] extra).", show_default=False),
+    ] = None,
     json_out: JsonOpt = False,
     force: Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")] = False,
 ) -> None:
@@ -218,20 +288,28 @@ def simulate(
         if step_value is None:
             step_value = sizing.size(loaded.spec).value("support_force")
         options = StepOptions(
-            step=step_value, t_end=_quantity_option(t_end, "s", "--t-end") or 0.0,
+            step=step_value,
+            t_end=_quantity_option(t_end, "s", "--t-end") or 0.0,
             gain=_quantity_option(gain, "1/N", "--gain"),
             friction=("constant" if mu is not None else friction),  # type: ignore[arg-type]
-            mu=mu, mu_change=_mu_change(mu_change), speed=_quantity_option(speed, "m/s", "--speed"),
+            mu=mu,
+            mu_change=_mu_change(mu_change),
+            speed=_quantity_option(speed, "m/s", "--speed"),
             direction=direction,  # type: ignore[arg-type]
-            method=method, rtol=rtol,
-            max_step=_quantity_option(max_step, "s", "--max-step") or math.inf, valve_open=valve_open)
+            method=method,
+            rtol=rtol,
+            max_step=_quantity_option(max_step, "s", "--max-step") or math.inf,
+            valve_open=valve_open,
+        )
         response = step_response(loaded.spec, options)
         if csv is not None:
             io.write_csv(csv, response.table(), UNITS, force=force)
         if plot is not None:
             from sehb_cli import plots
 
-            plots.step_response_figure(response, plot, force=force, title=f"SEHB step response ({loaded.source})")
+            plots.step_response_figure(
+                response, plot, force=force, title=f"SEHB step response ({loaded.source})"
+            )
     except SehbError as error:
         raise _fail(error) from None
     if json_out:
@@ -245,6 +323,39 @@ def simulate(
             if path is not None:
                 console.print(f"wrote {path}")
     raise typer.Exit(int(ExitCode.OK if response.passed else ExitCode.CHECK_FAILED))
+
+
+@app.command("check-stability")
+def check_stability(
+    spec: SpecArg = None,
+    gain: Annotated[
+        str | None,
+        typer.Option(
+            "--gain",
+            help="P gain K_R to check, e.g. '0.9e-3 1/N' (default: the spec's controller.gain).",
+            show_default=False,
+        ),
+    ] = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Check the linearised closed loop over the whole operating envelope.
+
+    Exit 0 when the gain is stable everywhere, 1 when it is unstable somewhere, 2 on bad input.
+    """
+    from sehb_cli import io, render, stability
+
+    try:
+        loaded = io.load_spec(spec)
+        result = stability.check(loaded.spec, _quantity_option(gain, "1/N", "--gain"))
+    except SehbError as error:
+        raise _fail(error) from None
+    if json_out:
+        document = result.to_dict()
+        document["source"] = loaded.source
+        _print_json(document)
+    else:
+        render.render_stability(_stdout(), result, loaded.source)
+    raise typer.Exit(int(ExitCode.OK if result.stable else ExitCode.CHECK_FAILED))
 
 
 def design_document(result: Any, source: str) -> dict[str, Any]:

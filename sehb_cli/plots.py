@@ -31,8 +31,12 @@ def step_response_figure(response: Any, path: Path, *, force: bool = False, titl
     axes[0].plot(t, s["support_force_total"] / 1e3, "--", label="friction force / i_L")
     axes[0].axhline(response.options.step / 1e3, color="k", lw=0.8, ls=":", label="reference")
     axes[0].set_ylabel("force [kN]")
-    for name, label in (("p_a", "supporting chamber A"), ("p_hp", "high-pressure line"),
-                        ("p_bore", "actuator piston face"), ("p_ring", "actuator ring")):
+    for name, label in (
+        ("p_a", "supporting chamber A"),
+        ("p_hp", "high-pressure line"),
+        ("p_bore", "actuator piston face"),
+        ("p_ring", "actuator ring"),
+    ):
         from sehb_cli.model.brake import INDEX
 
         axes[1].plot(t, y[:, INDEX[name]] / 1e5, label=label)

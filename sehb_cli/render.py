@@ -206,11 +206,15 @@ def _metric_text(value, unit: str) -> tuple[str, str]:
 def render_step_response(console: Console, response, source: str) -> None:
     """The report of ``sehb simulate``: what ran, the metrics, a terminal plot, checks, a verdict."""
     o, stats = response.options, response.integrator
-    friction = "constant mu = %g" % response.params.mu if response.params.mu is not None else "state-dependent mu"
+    friction = (
+        f"constant mu = {response.params.mu:g}" if response.params.mu is not None else "state-dependent mu"
+    )
     console.print(Text.assemble(("SEHB step response", "bold"), f"  {source}"))
-    console.print(f"step {o.step:,.0f} N at t = 0 from a released brake, gain "
-                  f"{response.params.gain:g} 1/N, {friction}, {o.direction} travel, sliding speed "
-                  f"{response.params.sliding_speed:.2f} m/s, {o.t_end:g} s")
+    console.print(
+        f"step {o.step:,.0f} N at t = 0 from a released brake, gain "
+        f"{response.params.gain:g} 1/N, {friction}, {o.direction} travel, sliding speed "
+        f"{response.params.sliding_speed:.2f} m/s, {o.t_end:g} s"
+    )
     table = Table(title="Response", title_justify="left", show_edge=False, pad_edge=False)
     table.add_column("metric", style="bold", no_wrap=True)
     table.add_column("value", justify="right", no_wrap=True)
@@ -219,14 +223,17 @@ def render_step_response(console: Console, response, source: str) -> None:
         number, shown = _metric_text(response.metrics.get(name), unit)
         table.add_row(label, number, shown)
     console.print(table)
-    console.print(terminal_plot(response.t, response.signals["support_force"], response.signals["opening"],
-                                o.step))
+    console.print(
+        terminal_plot(response.t, response.signals["support_force"], response.signals["opening"], o.step)
+    )
     if response.checks:
         console.print(checks_table(response.checks))
     for notice in response.notices:
         console.print(Text("note: ", style="yellow") + Text(notice))
-    console.print(f"integrator {stats['method']}: {stats['steps']} steps ({stats['rejected']} rejected), "
-                  f"{stats['rhs_evaluations']} right-hand sides, {stats['wall_time']:.2f} s")
+    console.print(
+        f"integrator {stats['method']}: {stats['steps']} steps ({stats['rejected']} rejected), "
+        f"{stats['rhs_evaluations']} right-hand sides, {stats['wall_time']:.2f} s"
+    )
     if response.checks:
         console.print(verdict(response.checks))
 
@@ -251,15 +258,117 @@ def terminal_plot(t, force, opening, step: float, width: int = 72, height: int =
             continue
         for r in {row_of(v, -1.0, 1.0) for v in (float(np.min(opening[sel])), float(np.max(opening[sel])))}:
             grid[r][c] = "."
-        lo, hi = row_of(float(np.max(force[sel])), f_min, f_max), row_of(float(np.min(force[sel])), f_min, f_max)
+        lo, hi = (
+            row_of(float(np.max(force[sel])), f_min, f_max),
+            row_of(float(np.min(force[sel])), f_min, f_max),
+        )
         for r in range(lo, hi + 1):
             grid[r][c] = "#"
     lines = []
     for r in range(height):
-        f_label = f"{(f_max - r * (f_max - f_min) / (height - 1)) / 1e3:6.1f} |" if r % 3 == 0 or r == height - 1 else "       |"
+        f_label = (
+            f"{(f_max - r * (f_max - f_min) / (height - 1)) / 1e3:6.1f} |"
+            if r % 3 == 0 or r == height - 1
+            else "       |"
+        )
         y_label = f"| {1 - 2 * r / (height - 1):+.1f}" if r % 3 == 0 or r == height - 1 else "|"
         lines.append(f_label + "".join(grid[r]) + y_label)
     axis = f"       0{'':>{width - 12}}{t[-1] * 1e3:.0f} ms"
     text = Text("supporting force [kN] (#), reference (-), valve opening y/y_max (.)\n", style="dim")
     text.append("\n".join(lines) + "\n" + axis)
+    return text
+
+
+# --- check-stability -------------------------------------------------------------------------
+
+
+def _point_text(p) -> str:
+    return (
+        f"mu = {p.mu:.3f}, supporting force {p.force:,.0f} N, valve opening {p.opening:g}, "
+        f"{p.side} travel (dp {p.pressure_difference / 1e5:.1f} bar)"
+    )
+
+
+def render_stability(console: Console, result, source: str) -> None:
+    """The report of ``sehb check-stability``: interval, margins, worst cases, map, verdict."""
+    console.print(Text.assemble(("SEHB closed-loop stability", "bold"), f"  {source}"))
+    console.print(
+        f"envelope: mu {result.mu_range[0]:.3f} to {result.mu_range[1]:.3f}, supporting force "
+        f"{result.force_range[0]:,.0f} to {result.force_range[1]:,.0f} N, valve opening "
+        f"0.02 to 1, travel: {', '.join(result.sides)} ({len(result.points)} points)"
+    )
+    table = Table(show_edge=False, pad_edge=False, title="Gain interval", title_justify="left")
+    table.add_column("", style="bold")
+    table.add_column("gain [1/N]", justify="right")
+    table.add_column("margin", justify="right")
+    table.add_column("worst case")
+    ok_min, ok_max = result.margin_min >= 1, result.margin_max >= 1
+    table.add_row(
+        "lower bound K_min (Eq. 18, full dp)",
+        f"{result.gain_min:.3e}",
+        Text(f"{result.margin_min:.2f}", style="green" if ok_min else "bold red"),
+        _point_text(result.worst_min),
+    )
+    table.add_row(
+        "lower bound, Eq. 18 as printed", f"{result.gain_min_paper:.3e}", "", "(dp = F_Sup / A_Sup)"
+    )
+    table.add_row(
+        "upper bound K_max (valve dynamics)",
+        f"{result.gain_max:.3e}",
+        Text(f"{result.margin_max:.2f}", style="green" if ok_max else "bold red"),
+        _point_text(result.worst_max),
+    )
+    table.add_row("configured gain K_R", f"{result.gain:.3e}", "", "")
+    console.print(table)
+    console.print(stability_map(result))
+    console.print(f"open-loop unstable poles (reduced model): {result.open_loop_unstable_poles}")
+    for notice in result.notices:
+        console.print(Text("note: ", style="yellow") + Text(notice))
+    if result.stable:
+        console.print(
+            Text(
+                f"stable over the whole envelope: K_R = {result.gain:.3g} 1/N lies inside "
+                f"[{result.gain_min:.3g}, {result.gain_max:.3g}]",
+                style="bold green",
+            )
+        )
+    else:
+        reasons = []
+        if not ok_min:
+            reasons.append(
+                f"below K_min by {(1 - result.margin_min) * 100:.0f} % at {_point_text(result.worst_min)}"
+            )
+        if not ok_max:
+            reasons.append(
+                f"above K_max by {(1 / result.margin_max - 1) * 100:.0f} % at {_point_text(result.worst_max)}"
+            )
+        if result.gain_min >= result.gain_max:
+            reasons.append("the envelope leaves no stable P gain (K_min >= K_max)")
+        console.print(
+            Text(
+                f"UNSTABLE somewhere: K_R = {result.gain:.3g} 1/N is " + "; ".join(reasons), style="bold red"
+            )
+        )
+
+
+def stability_map(result) -> Text:
+    """Margin of the configured gain (min over openings and sides) over mu (columns) and force (rows)."""
+    mus = sorted({p.mu for p in result.points})
+    forces = sorted({p.force for p in result.points}, reverse=True)
+    cell: dict[tuple[float, float], float] = {}
+    for p in result.points:
+        key = (p.mu, p.force)
+        cell[key] = min(cell.get(key, math.inf), p.margin(result.gain))
+    text = Text("margin of K_R (min over valve openings): >= 1 stable, < 1 unstable\n", style="dim")
+    text.append("  force [N] | " + " ".join(f"{m:6.3f}" for m in mus) + "   <- mu\n")
+    for f in forces:
+        text.append(f"{f:11,.0f} | ")
+        for m in mus:
+            v = cell.get((m, f))
+            if v is None:
+                text.append("     -", style="dim")
+            else:
+                text.append(f"{min(v, 99.9):6.2f}", style="green" if v >= 1 else "bold red")
+            text.append(" ")
+        text.append("\n")
     return text

@@ -75,8 +75,10 @@ class StepOptions:
             if mu is not None and not 0 < mu <= 1:
                 raise ValidityError(f"{name}: {mu:g}; expected a friction coefficient in (0, 1]")
         if self.mu_change is not None and not 0 < self.mu_change[0] < self.t_end:
-            raise ValidityError(f"--mu-change: at {self.mu_change[0]:g} s; expected a time inside the run "
-                                f"(0 to {self.t_end:g} s)")
+            raise ValidityError(
+                f"--mu-change: at {self.mu_change[0]:g} s; expected a time inside the run "
+                f"(0 to {self.t_end:g} s)"
+            )
         if self.speed is not None and not self.speed >= 0:
             raise ValidityError(f"--speed: {self.speed:g} m/s; expected a speed >= 0")
         if self.valve_open is not None and not -1 <= self.valve_open <= 1:
@@ -126,15 +128,29 @@ def step_parameters(spec: Spec, options: StepOptions) -> BrakeParameters:
     """Model parameters for the options: the friction model, the gain, the direction, the speed."""
     friction = options.friction or spec.friction.model
     mu = options.mu if options.mu is not None else (spec.friction.mu_min if friction == "constant" else None)
-    return from_spec(spec, reference=options.step, direction=options.direction, speed=options.speed, mu=mu,
-                     gain=options.gain, open_loop_opening=options.valve_open, friction_model=friction_model(spec))
+    return from_spec(
+        spec,
+        reference=options.step,
+        direction=options.direction,
+        speed=options.speed,
+        mu=mu,
+        gain=options.gain,
+        open_loop_opening=options.valve_open,
+        friction_model=friction_model(spec),
+    )
 
 
 def _events(params: BrakeParameters, options: StepOptions) -> list[Event]:
     def hp_volume(t, y):
-        volume, _ = hy.gas_accumulator_volume(float(y[INDEX["p_hp"]]), params.hp_capacity, params.hp_gas_volume,
-                                              params.hp_precharge, params.gas_exponent,
-                                              params.atmospheric_pressure, xp=scalar)
+        volume, _ = hy.gas_accumulator_volume(
+            float(y[INDEX["p_hp"]]),
+            params.hp_capacity,
+            params.hp_gas_volume,
+            params.hp_precharge,
+            params.gas_exponent,
+            params.atmospheric_pressure,
+            xp=scalar,
+        )
         return float(volume) - BLOCK_FRACTION * params.hp_capacity
 
     def force(y):
@@ -163,7 +179,10 @@ def step_response(spec: Spec, options: StepOptions) -> StepResponse:
     notices = []
     if options.mu_change is not None:
         t_change, mu_after = options.mu_change
-        segments = [(0.0, t_change, params), (t_change, options.t_end, dataclasses.replace(params, mu=mu_after))]
+        segments = [
+            (0.0, t_change, params),
+            (t_change, options.t_end, dataclasses.replace(params, mu=mu_after)),
+        ]
         notices.append(f"friction coefficient set to {mu_after:g} at t = {t_change:g} s")
     atol = options.atol if options.atol is not None else options.rtol
     y = BrakeModel(params).initial_state()
@@ -171,9 +190,17 @@ def step_response(spec: Spec, options: StepOptions) -> StepResponse:
     events: dict[str, float | None] = {}
     for t0, t1, seg_params in segments:
         model = BrakeModel(seg_params)
-        result = solve(model.rhs, (t0, t1), y, method=options.method, rtol=options.rtol, atol=atol * SCALES,
-                       max_step=options.max_step, events=_events(seg_params, options),
-                       **_solver_options(options.method))
+        result = solve(
+            model.rhs,
+            (t0, t1),
+            y,
+            method=options.method,
+            rtol=options.rtol,
+            atol=atol * SCALES,
+            max_step=options.max_step,
+            events=_events(seg_params, options),
+            **_solver_options(options.method),
+        )
         if not result.success:
             raise IntegrationError(f"integration failed ({options.method}): {result.message}")
         for name, times in result.t_events.items():
@@ -187,7 +214,7 @@ def step_response(spec: Spec, options: StepOptions) -> StepResponse:
 
     # sample the dense output uniformly (segment by segment, parameters of each)
     t_parts, y_parts, sig_parts = [], [], []
-    for (t0, t1, _), result, model in zip(segments, results, models):
+    for (t0, t1, _), result, model in zip(segments, results, models, strict=True):
         n = max(2, int(round((t1 - t0) / SAMPLE_INTERVAL)) + 1)
         ts = np.linspace(t0, t1, n)
         if t_parts:
@@ -198,8 +225,10 @@ def step_response(spec: Spec, options: StepOptions) -> StepResponse:
         sig_parts.append(model.signals(0.0, ys))
     t = np.concatenate(t_parts)
     states = np.concatenate(y_parts)
-    signals = {k: np.concatenate([np.broadcast_to(s[k], (len(p),)) for s, p in zip(sig_parts, t_parts)])
-               for k in sig_parts[0]}
+    signals = {
+        k: np.concatenate([np.broadcast_to(s[k], (len(p),)) for s, p in zip(sig_parts, t_parts, strict=True)])
+        for k in sig_parts[0]
+    }
     if not np.all(np.isfinite(states)):
         raise IntegrationError("integration produced a non-finite state")
 
@@ -230,8 +259,14 @@ def _first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float | None:
     return float(t[i - 1] + (level - x[i - 1]) / (x[i] - x[i - 1]) * (t[i] - t[i - 1]))
 
 
-def response_metrics(t: np.ndarray, signals: dict[str, np.ndarray], states: np.ndarray, step: float, band: float,
-                     events: dict[str, float | None]) -> dict[str, float | bool | None]:
+def response_metrics(
+    t: np.ndarray,
+    signals: dict[str, np.ndarray],
+    states: np.ndarray,
+    step: float,
+    band: float,
+    events: dict[str, float | None],
+) -> dict[str, float | bool | None]:
     """Step-response metrics of the measured supporting force (SI; times from the step at t = 0)."""
     force = signals["support_force"]
     t10 = _first_crossing(t, force, 0.1 * step)
@@ -277,26 +312,103 @@ def requirement_checks(spec: Spec, metrics: dict[str, Any], options: StepOptions
 
     def check(name, value, relation, limit, unit, description, source="spec"):
         if value is None:
-            checks.append(Check(name, False, math.nan, float(limit), 0.0, unit, relation, description, source))
+            checks.append(
+                Check(name, False, math.nan, float(limit), 0.0, unit, relation, description, source)
+            )
             return
-        margin = (limit / value if value > 0 else math.inf) if relation == "<=" else (
-            value / limit if limit > 0 else math.inf)
-        checks.append(Check(name, bool(margin >= 1.0), float(value), float(limit), float(margin), unit, relation,
-                            description, source))
+        margin = (
+            (limit / value if value > 0 else math.inf)
+            if relation == "<="
+            else (value / limit if limit > 0 else math.inf)
+        )
+        checks.append(
+            Check(
+                name,
+                bool(margin >= 1.0),
+                float(value),
+                float(limit),
+                float(margin),
+                unit,
+                relation,
+                description,
+                source,
+            )
+        )
 
     if options.valve_open is not None:
         return checks  # open loop: nothing to require of a controller that is not there
     band = req.settling_band
-    check("settles", max(metrics["final_deviation"], 1e-12), "<=", band, "1",
-          f"Force within +-{band * 100:g} % of the step at the end of the run", "requirements.settling_band")
+    check(
+        "settles",
+        max(metrics["final_deviation"], 1e-12),
+        "<=",
+        band,
+        "1",
+        f"Force within +-{band * 100:g} % of the step at the end of the run",
+        "requirements.settling_band",
+    )
     if req.settling_time is not None:
         check("settling_time", metrics["settling_time"], "<=", req.settling_time, "s", "Settling time")
     if req.max_overshoot is not None:
         check("overshoot", max(metrics["overshoot"], 1e-12), "<=", req.max_overshoot, "1", "Overshoot")
     if req.max_steady_state_error is not None:
-        check("steady_state_error", max(abs(metrics["steady_state_error"]), 1e-12), "<=", req.max_steady_state_error,
-              "1", "Steady-state error")
+        check(
+            "steady_state_error",
+            max(abs(metrics["steady_state_error"]), 1e-12),
+            "<=",
+            req.max_steady_state_error,
+            "1",
+            "Steady-state error",
+        )
     if req.max_pressure is not None:
-        check("peak_pressure", metrics["peak_support_pressure"], "<=", req.max_pressure, "Pa",
-              "Peak supporting pressure")
+        check(
+            "peak_pressure",
+            metrics["peak_support_pressure"],
+            "<=",
+            req.max_pressure,
+            "Pa",
+            "Peak supporting pressure",
+        )
     return checks
+
+
+@dataclass
+class BatchResponse:
+    """Step responses of m parameter sets integrated together (one common step sequence)."""
+
+    options: StepOptions
+    params: BrakeParameters
+    t: np.ndarray
+    states: np.ndarray  # (k, m, 12)
+    final_support_force: np.ndarray
+    integrator: dict[str, Any]
+
+
+def step_response_batch(spec: Spec, options: StepOptions, **arrays: Any) -> BatchResponse:
+    """Integrate one step response for each member of a parameter batch in one vectorised call.
+
+    ``arrays`` name :class:`~sehb_cli.model.parameters.BrakeParameters` fields with one value per
+    member (for example ``mu=np.linspace(0.3, 0.45, 100)``). The error norm is the maximum over the
+    members, so every member is integrated at least as accurately as alone.
+    """
+    options.validate()
+    spec, _ = resolve(spec)
+    params = step_parameters(spec, options).stack(**arrays)
+    model = BrakeModel(params)
+    atol = options.atol if options.atol is not None else options.rtol
+    result = solve(
+        model.rhs,
+        (0.0, options.t_end),
+        model.initial_state(),
+        method=options.method,
+        rtol=options.rtol,
+        atol=atol * SCALES,
+        max_step=options.max_step,
+        dense=False,
+        **({"vectorized": True} if options.method == "rodas4" else {}),
+    )
+    if not result.success:
+        raise IntegrationError(f"integration failed ({options.method}): {result.message}")
+    y_end = result.y[-1]
+    force = y_end[:, INDEX["p_a"]] * params.area_a - y_end[:, INDEX["p_b"]] * params.area_b
+    return BatchResponse(options, params, result.t, result.y, force, result.stats())

@@ -88,7 +88,8 @@ class Requirements(Section):
         default=None, gt=0, description="Highest admissible supporting pressure [Pa]"
     )
     settling_time: Time | None = Field(
-        default=None, gt=0,
+        default=None,
+        gt=0,
         description="Longest time from a force step to enter and stay within the settling band [s]",
     )
     settling_band: Ratio = Field(
@@ -214,7 +215,9 @@ class SupportCylinder(_Cylinder):
     spring_preload: Force = Field(ge=0, description="Preload of the retraction springs F_SpringSup [N]")
     spring_rate: Stiffness = Field(ge=0, description="Cumulative rate of the retraction springs [N/m]")
     chamber_volume: Volume = Field(gt=0, description="Oil volume of each chamber in middle position [m^3]")
-    mass: Mass = Field(gt=0, description="Moving mass of calliper and piston, referred to the cylinder axis [kg]")
+    mass: Mass = Field(
+        gt=0, description="Moving mass of calliper and piston, referred to the cylinder axis [kg]"
+    )
     coulomb_force: Force = Field(ge=0, description="Sliding (Coulomb) friction force [N]")
     viscous_friction: Damping = Field(ge=0, description="Viscous friction coefficient [N s/m]")
 
@@ -236,7 +239,8 @@ class Actuator(_Cylinder):
     coulomb_force: Force = Field(ge=0, description="Sliding (Coulomb) friction force [N]")
     viscous_friction: Damping = Field(ge=0, description="Viscous friction coefficient [N s/m]")
     piston_position: Length = Field(
-        gt=0, description="Working position of the piston from the bore-side end; sets the chamber volumes [m]"
+        gt=0,
+        description="Working position of the piston from the bore-side end; sets the chamber volumes [m]",
     )
     dead_volume: Volume = Field(
         ge=0, description="Dead volume of each chamber with its line to the valve [m^3]"
@@ -442,7 +446,11 @@ def merge_with_defaults(user: dict[str, Any], prototype: dict[str, Any]) -> tupl
         section = merged[name]
         if not isinstance(section, dict):
             continue
-        skip = set(NOT_INHERITED.get(name, ())) | set(CHOSEN_FIELDS.get(name, ())) | set(ALTERNATIVES.get(name, ()))
+        skip = (
+            set(NOT_INHERITED.get(name, ()))
+            | set(CHOSEN_FIELDS.get(name, ()))
+            | set(ALTERNATIVES.get(name, ()))
+        )
         for key, value in base.items():
             if key not in section and key not in skip:
                 section[key] = value

@@ -18,8 +18,14 @@ SHORT = ("--t-end", "0.25 s")
 def test_default_step_prints_metrics_and_plot(sehb):
     run = sehb("simulate", "--step", "5000N")
     assert run.code == ExitCode.OK, run.out + run.err
-    for text in ("Pads touch the disc", "HP accumulator on block", "Settling time", "supporting force [kN]",
-                 "integrator rodas4", "all 1 checks pass"):
+    for text in (
+        "Pads touch the disc",
+        "HP accumulator on block",
+        "Settling time",
+        "supporting force [kN]",
+        "integrator rodas4",
+        "all 1 checks pass",
+    ):
         assert text in run.out
 
 
@@ -30,8 +36,16 @@ def test_json_contract(sehb):
     assert set(doc["integrator"]) >= {"method", "steps", "rejected", "rhs_evaluations", "wall_time"}
     assert set(doc["events"]) == {"contact", "breakaway", "accumulator_on_block", "first_force"}
     m = doc["metrics"]
-    for key in ("time_to_contact", "rise_time_10_90", "settling_time", "overshoot", "steady_state_error",
-                "peak_support_pressure", "valve_saturated_time", "final_mu"):
+    for key in (
+        "time_to_contact",
+        "rise_time_10_90",
+        "settling_time",
+        "overshoot",
+        "steady_state_error",
+        "peak_support_pressure",
+        "valve_saturated_time",
+        "final_mu",
+    ):
         assert key in m
     assert 1e6 < m["peak_support_pressure"] < 3e7  # Pa, not bar
     assert 0.01 < m["time_to_contact"] < 1.0  # s, not ms
@@ -44,7 +58,9 @@ def test_csv_has_every_state_and_signal(sehb, tmp_path):
     with path.open() as f:
         rows = list(csv.reader(f))
     header = rows[0]
-    assert header[0] == "t [s]" and "p_a [Pa]" in header and "support_force [N]" in header and "mu [1]" in header
+    assert (
+        header[0] == "t [s]" and "p_a [Pa]" in header and "support_force [N]" in header and "mu [1]" in header
+    )
     assert len(rows) > 1000 and all(len(r) == len(header) for r in rows[1:])
     assert float(rows[-1][0]) == pytest.approx(0.25)
     assert sehb("simulate", "--step", "4000 N", "--csv", path, *SHORT).code == 2  # not overwritten
@@ -60,18 +76,23 @@ def test_png_plot(sehb, tmp_path):
 
 def test_plot_without_matplotlib_says_how_to_get_it(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import fails as if not installed
-    result = CliRunner().invoke(app, ["simulate", "--step", "5000N", "--plot", str(tmp_path / "x.png"), *SHORT])
+    result = CliRunner().invoke(
+        app, ["simulate", "--step", "5000N", "--plot", str(tmp_path / "x.png"), *SHORT]
+    )
     assert result.exit_code == 2
     assert "pip install 'sehb[plot]'" in result.output
 
 
-@pytest.mark.parametrize(("args", "fragment"), [
-    (("--step", "5000 kg"), "--step: '5000 kg' is a mass"),
-    (("--step", "5000N", "--t-end", "-1 s"), "--t-end"),
-    (("--step", "5000N", "--friction", "sticky"), "--friction"),
-    (("--step", "5000N", "--mu-change", "0.4"), "--mu-change"),
-    (("--step", "5000N", "--method", "euler"), "--method"),
-])
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (("--step", "5000 kg"), "--step: '5000 kg' is a mass"),
+        (("--step", "5000N", "--t-end", "-1 s"), "--t-end"),
+        (("--step", "5000N", "--friction", "sticky"), "--friction"),
+        (("--step", "5000N", "--mu-change", "0.4"), "--mu-change"),
+        (("--step", "5000N", "--method", "euler"), "--method"),
+    ],
+)
 def test_bad_options_exit_2(sehb, args, fragment):
     run = sehb("simulate", *args)
     assert run.code == ExitCode.BAD_INPUT

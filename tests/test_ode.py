@@ -29,6 +29,7 @@ def nonlinear(t, y):
 
 # --- tableau identities -----------------------------------------------------------------------
 
+
 def test_dopri5_tableau():
     A, B, C = DOPRI5.A, DOPRI5.B, DOPRI5.C
     assert np.allclose(A.sum(axis=1), C)  # row sums are the nodes
@@ -84,6 +85,7 @@ def test_rodas4_is_l_stable():
 
 # --- observed order ---------------------------------------------------------------------------
 
+
 def _fixed_step_error(cls, h, **kw):
     solver = cls(nonlinear, 0.0, np.array([1.0]), 1.0, first_step=h, max_step=h, rtol=1e3, atol=1e3, **kw)
     while solver.status == "running":
@@ -91,11 +93,14 @@ def _fixed_step_error(cls, h, **kw):
     return abs(solver.y[0] - (1 / 2 + np.sin(1.0)))
 
 
-@pytest.mark.parametrize(("cls", "order", "kw"), [
-    (RK4, 4, {}),
-    (DOPRI5, 5, {}),
-    (RODAS4, 4, {"autonomous": False}),
-])
+@pytest.mark.parametrize(
+    ("cls", "order", "kw"),
+    [
+        (RK4, 4, {}),
+        (DOPRI5, 5, {}),
+        (RODAS4, 4, {"autonomous": False}),
+    ],
+)
 def test_observed_order_of_convergence(cls, order, kw):
     """Error ratio over a halving of a fixed step (huge tolerances: no step-size control bites)."""
     hs = [0.1, 0.05, 0.025]
@@ -112,8 +117,15 @@ def test_rodas4_non_autonomous_needs_the_time_derivative():
 
 @pytest.mark.parametrize("method", ["rodas4", "dopri5", "rk4"])
 def test_dense_output_accuracy(method):
-    result = solve(oscillator, (0.0, 10.0), np.array([1.0, 0.0]), method=method, rtol=1e-9, atol=1e-11,
-                   **({"max_step": 0.01} if method == "rk4" else {}))
+    result = solve(
+        oscillator,
+        (0.0, 10.0),
+        np.array([1.0, 0.0]),
+        method=method,
+        rtol=1e-9,
+        atol=1e-11,
+        **({"max_step": 0.01} if method == "rk4" else {}),
+    )
     ts = np.linspace(0.0, 10.0, 333)
     err = np.abs(result.sol(ts) - exact_oscillator(ts).T).max()
     assert err < 1e-6
@@ -121,6 +133,7 @@ def test_dense_output_accuracy(method):
 
 
 # --- stiff problems ---------------------------------------------------------------------------
+
 
 def robertson(t, y):
     y1, y2, y3 = y[..., 0], y[..., 1], y[..., 2]
@@ -149,8 +162,12 @@ def test_van_der_pol_stiff():
 
 # --- events and batches -----------------------------------------------------------------------
 
+
 def test_event_location_is_exact():
-    events = [Event("zero", lambda t, y: y[0], direction=-1), Event("stop", lambda t, y: t - 9.0, terminal=True)]
+    events = [
+        Event("zero", lambda t, y: y[0], direction=-1),
+        Event("stop", lambda t, y: t - 9.0, terminal=True),
+    ]
     result = solve(oscillator, (0.0, 20.0), np.array([1.0, 0.0]), events=events, rtol=1e-10, atol=1e-12)
     assert result.t_events["zero"] == pytest.approx([np.pi / 2, 5 * np.pi / 2], abs=1e-8)
     assert result.status == "terminated" and result.t[-1] == pytest.approx(9.0)
@@ -162,15 +179,21 @@ def test_batch_equals_single_runs():
 
     def fun(t, y):
         w = omegas if y.ndim == 2 and y.shape[0] == 3 else omegas[:, None, None]
-        return np.stack([y[..., 1], -(w if y.ndim == 2 else w) ** 2 * y[..., 0]], -1)
+        return np.stack([y[..., 1], -((w if y.ndim == 2 else w) ** 2) * y[..., 0]], -1)
 
     def batch_fun(t, y):  # y: (3, 2) or the Jacobian stack (3 * 3, 2)
         w = np.repeat(omegas, y.shape[0] // 3)
         return np.stack([y[:, 1], -(w**2) * y[:, 0]], -1)
 
     y0 = np.tile([1.0, 0.0], (3, 1))
-    batch = solve(batch_fun, (0.0, 3.0), y0, rtol=1e-9, atol=1e-11, jac=lambda t, y: np.array(
-        [[[0, 1], [-w * w, 0]] for w in omegas]))
+    batch = solve(
+        batch_fun,
+        (0.0, 3.0),
+        y0,
+        rtol=1e-9,
+        atol=1e-11,
+        jac=lambda t, y: np.array([[[0, 1], [-w * w, 0]] for w in omegas]),
+    )
     for i, w in enumerate(omegas):
         assert batch.y[-1, i, 0] == pytest.approx(np.cos(3 * w), abs=1e-6)
 

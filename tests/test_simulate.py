@@ -29,8 +29,15 @@ def test_agrees_with_scipy_radau(prototype_step):
     T = 0.3
     ours = step_response(SPEC, StepOptions(step=5000.0, t_end=T))
     model = BrakeModel(ours.params)
-    ref = solve_ivp(model.rhs, (0, T), model.initial_state(), method="Radau", rtol=1e-10, atol=1e-10 * SCALES,
-                    dense_output=True)
+    ref = solve_ivp(
+        model.rhs,
+        (0, T),
+        model.initial_state(),
+        method="Radau",
+        rtol=1e-10,
+        atol=1e-10 * SCALES,
+        dense_output=True,
+    )
     assert ref.success
     force_ref = model.signals(0.0, ref.sol(ours.t).T)["support_force"]
     error = np.max(np.abs(ours.signals["support_force"] - force_ref))
@@ -73,14 +80,17 @@ def test_friction_change_does_not_move_the_controlled_force():
     """The SEHB's point: after mu steps 0.3 -> 0.4, the supporting (friction) force returns to the
     reference and the normal force falls by the ratio of the friction coefficients."""
     before = step_response(SPEC, StepOptions(step=5000.0, friction="constant", mu=0.3, t_end=0.4))
-    after = step_response(SPEC, StepOptions(step=5000.0, friction="constant", mu=0.3, mu_change=(0.4, 0.4),
-                                            t_end=0.8))
+    after = step_response(
+        SPEC, StepOptions(step=5000.0, friction="constant", mu=0.3, mu_change=(0.4, 0.4), t_end=0.8)
+    )
     for r in (before, after):
         assert abs(r.metrics["final_support_force"] / 5000.0 - 1) < 0.02
     assert after.metrics["final_mu"] == pytest.approx(0.4)
     ratio = after.metrics["final_normal_force"] / before.metrics["final_normal_force"]
     assert ratio == pytest.approx(0.3 / 0.4, rel=0.03)
-    assert after.metrics["final_friction_force"] == pytest.approx(before.metrics["final_friction_force"], rel=0.03)
+    assert after.metrics["final_friction_force"] == pytest.approx(
+        before.metrics["final_friction_force"], rel=0.03
+    )
 
 
 def test_reverse_direction_loads_the_bore_side():
@@ -102,7 +112,10 @@ def test_sparsity_pattern_covers_the_jacobian():
             dy = np.zeros(12)
             dy[j] = 1e-6 * max(abs(y[j]), SCALES[j])
             col = (model.rhs(0.0, y + dy) - f) != 0
-            assert not np.any(col & ~JAC_SPARSITY[:, j]), (STATES[j], np.array(STATES)[col & ~JAC_SPARSITY[:, j]])
+            assert not np.any(col & ~JAC_SPARSITY[:, j]), (
+                STATES[j],
+                np.array(STATES)[col & ~JAC_SPARSITY[:, j]],
+            )
 
 
 def test_batch_of_parameter_sets_equals_single_runs():
@@ -124,14 +137,17 @@ def test_explicit_method_with_too_large_a_step_fails_cleanly():
         step_response(SPEC, StepOptions(step=5000.0, method="rk4", max_step=1e-3, t_end=0.2))
 
 
-@pytest.mark.parametrize(("options", "fragment"), [
-    (StepOptions(step=-5.0), "--step"),
-    (StepOptions(step=5000.0, t_end=0.0), "--t-end"),
-    (StepOptions(step=5000.0, method="euler"), "--method"),
-    (StepOptions(step=5000.0, mu=1.5), "--mu"),
-    (StepOptions(step=5000.0, mu_change=(2.0, 0.4)), "--mu-change"),
-    (StepOptions(step=5000.0, valve_open=2.0), "--valve-open"),
-])
+@pytest.mark.parametrize(
+    ("options", "fragment"),
+    [
+        (StepOptions(step=-5.0), "--step"),
+        (StepOptions(step=5000.0, t_end=0.0), "--t-end"),
+        (StepOptions(step=5000.0, method="euler"), "--method"),
+        (StepOptions(step=5000.0, mu=1.5), "--mu"),
+        (StepOptions(step=5000.0, mu_change=(2.0, 0.4)), "--mu-change"),
+        (StepOptions(step=5000.0, valve_open=2.0), "--valve-open"),
+    ],
+)
 def test_bad_options_are_refused(options, fragment):
     with pytest.raises(ValidityError, match=fragment):
         options.validate()

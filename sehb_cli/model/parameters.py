@@ -116,9 +116,11 @@ class BrakeParameters:
         """The batch with each member repeated ``reps`` times (for Jacobian stacks)."""
         if self.batch is None:
             return self
-        changes = {f.name: np.repeat(getattr(self, f.name), reps)
-                   for f in dataclasses.fields(self)
-                   if isinstance(getattr(self, f.name), np.ndarray) and np.ndim(getattr(self, f.name)) == 1}
+        changes = {
+            f.name: np.repeat(getattr(self, f.name), reps)
+            for f in dataclasses.fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray) and np.ndim(getattr(self, f.name)) == 1
+        }
         return dataclasses.replace(self, **changes, batch=self.batch * reps)
 
 
@@ -133,9 +135,17 @@ def valve_conductance(spec: Spec) -> float:
     return v.nominal_flow / math.sqrt(dp_edge)
 
 
-def from_spec(spec: Spec, *, reference: float, direction: str = "forward", speed: float | None = None,
-              mu: float | None = None, gain: float | None = None, open_loop_opening: float | None = None,
-              friction_model: Any = None) -> BrakeParameters:
+def from_spec(
+    spec: Spec,
+    *,
+    reference: float,
+    direction: str = "forward",
+    speed: float | None = None,
+    mu: float | None = None,
+    gain: float | None = None,
+    open_loop_opening: float | None = None,
+    friction_model: Any = None,
+) -> BrakeParameters:
     """Model parameters for a resolved spec (cylinders chosen; see :func:`sehb_cli.sizing.resolve`).
 
     direction : "forward" loads the supporting cylinder's ``forward_side``, "reverse" the other side.
@@ -146,7 +156,11 @@ def from_spec(spec: Spec, *, reference: float, direction: str = "forward", speed
     assert sup.bore is not None and sup.rod is not None and act.bore is not None and act.rod is not None
     annulus = brake.annulus_area(sup.bore, sup.rod)
     bore_area = annulus if sup.rod_ends == "double" else brake.circle_area(sup.bore)
-    side = sup.forward_side if direction == "forward" else ("bore" if sup.forward_side == "annulus" else "annulus")
+    side = (
+        sup.forward_side
+        if direction == "forward"
+        else ("bore" if sup.forward_side == "annulus" else "annulus")
+    )
     area_a, area_b = (annulus, bore_area) if side == "annulus" else (bore_area, annulus)
     a1 = brake.circle_area(act.bore)
     a2 = brake.annulus_area(act.bore, act.rod)
@@ -154,38 +168,62 @@ def from_spec(spec: Spec, *, reference: float, direction: str = "forward", speed
     cv = spec.check_valves
     return BrakeParameters(
         gear_ratio=spec.calliper.ratio,
-        area_a=area_a, area_b=area_b,
-        volume_a=sup.chamber_volume, volume_b=sup.chamber_volume,
+        area_a=area_a,
+        area_b=area_b,
+        volume_a=sup.chamber_volume,
+        volume_b=sup.chamber_volume,
         stroke_a=(1 - STROKE_RESERVE) * sup.chamber_volume / area_a,
         stroke_b=(1 - STROKE_RESERVE) * sup.chamber_volume / area_b,
-        support_mass=sup.mass, support_breakaway=sup.breakaway_force, support_coulomb=sup.coulomb_force,
-        support_viscous=sup.viscous_friction, support_spring_preload=sup.spring_preload,
+        support_mass=sup.mass,
+        support_breakaway=sup.breakaway_force,
+        support_coulomb=sup.coulomb_force,
+        support_viscous=sup.viscous_friction,
+        support_spring_preload=sup.spring_preload,
         support_spring_rate=sup.spring_rate,
-        actuator_area_bore=a1, actuator_area_ring=a2,
+        actuator_area_bore=a1,
+        actuator_area_ring=a2,
         actuator_volume_bore=act.dead_volume + a1 * act.piston_position,
         actuator_volume_ring=act.dead_volume + a2 * (act.stroke - act.piston_position),
-        actuator_travel_back=act.piston_position, actuator_travel_forward=act.stroke - act.piston_position,
-        actuator_mass=act.mass, actuator_breakaway=act.breakaway_force, actuator_coulomb=act.coulomb_force,
-        actuator_viscous=act.viscous_friction, actuator_spring_force=act.spring_force,
-        actuator_spring_rate=act.spring_rate, clearance=act.clearance,
+        actuator_travel_back=act.piston_position,
+        actuator_travel_forward=act.stroke - act.piston_position,
+        actuator_mass=act.mass,
+        actuator_breakaway=act.breakaway_force,
+        actuator_coulomb=act.coulomb_force,
+        actuator_viscous=act.viscous_friction,
+        actuator_spring_force=act.spring_force,
+        actuator_spring_rate=act.spring_rate,
+        clearance=act.clearance,
         total_stiffness=brake.total_stiffness(
             brake.pad_stiffness(spec.pads.lining_modulus, spec.pads.area, spec.pads.thickness),
-            spec.stiffness.combined),
-        contact_damping=spec.stiffness.damping, pad_area=spec.pads.area,
+            spec.stiffness.combined,
+        ),
+        contact_damping=spec.stiffness.damping,
+        pad_area=spec.pads.area,
         sliding_speed=brake.sliding_speed(v_vehicle, spec.wheel.diameter_new, spec.disc.friction_radius),
-        valve_conductance=valve_conductance(spec), valve_transition=spec.valve.transition_pressure,
-        valve_omega=2 * math.pi * spec.valve.natural_frequency, valve_damping=spec.valve.damping,
+        valve_conductance=valve_conductance(spec),
+        valve_transition=spec.valve.transition_pressure,
+        valve_omega=2 * math.pi * spec.valve.natural_frequency,
+        valve_damping=spec.valve.damping,
         check_conductance=cv.nominal_flow / math.sqrt(cv.nominal_pressure_drop),
-        check_cracking=cv.cracking_pressure, check_opening=cv.opening_pressure,
-        hp_capacity=acc.high_pressure_capacity, hp_gas_volume=acc.high_pressure_gas_volume,
-        hp_precharge=acc.high_pressure_precharge, hp_line_volume=acc.high_pressure_line_volume,
-        lp_capacity=acc.low_pressure_capacity, lp_gas_volume=acc.low_pressure_gas_volume,
-        lp_precharge=acc.low_pressure_precharge, lp_line_volume=acc.low_pressure_line_volume,
-        gas_exponent=acc.polytropic_exponent, hp_initial=acc.high_pressure_initial,
+        check_cracking=cv.cracking_pressure,
+        check_opening=cv.opening_pressure,
+        hp_capacity=acc.high_pressure_capacity,
+        hp_gas_volume=acc.high_pressure_gas_volume,
+        hp_precharge=acc.high_pressure_precharge,
+        hp_line_volume=acc.high_pressure_line_volume,
+        lp_capacity=acc.low_pressure_capacity,
+        lp_gas_volume=acc.low_pressure_gas_volume,
+        lp_precharge=acc.low_pressure_precharge,
+        lp_line_volume=acc.low_pressure_line_volume,
+        gas_exponent=acc.polytropic_exponent,
+        hp_initial=acc.high_pressure_initial,
         lp_initial=acc.low_pressure_initial,
-        bulk_modulus=spec.fluid.bulk_modulus, air_content=spec.fluid.air_content,
+        bulk_modulus=spec.fluid.bulk_modulus,
+        air_content=spec.fluid.air_content,
         atmospheric_pressure=spec.fluid.atmospheric_pressure,
-        mu=mu, friction_model=friction_model,
-        gain=spec.controller.gain if gain is None else gain, reference=reference,
+        mu=mu,
+        friction_model=friction_model,
+        gain=spec.controller.gain if gain is None else gain,
+        reference=reference,
         open_loop_opening=open_loop_opening,
     )

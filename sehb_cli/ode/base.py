@@ -27,8 +27,9 @@ class DenseOutput:
 class HermiteDenseOutput(DenseOutput):
     """Cubic Hermite interpolation from the values and slopes at both ends (3rd order)."""
 
-    def __init__(self, t_old: float, t: float, y_old: np.ndarray, y: np.ndarray, f_old: np.ndarray,
-                 f: np.ndarray):
+    def __init__(
+        self, t_old: float, t: float, y_old: np.ndarray, y: np.ndarray, f_old: np.ndarray, f: np.ndarray
+    ):
         super().__init__(t_old, t)
         self.y_old, self.y, self.f_old, self.f = y_old, y, f_old, f
 
@@ -55,9 +56,19 @@ class OdeSolver:
     order: int = 0
     error_estimator_order: int = 0
 
-    def __init__(self, fun: Fun, t0: float, y0: np.ndarray, t_bound: float, *, rtol: float = 1e-6,
-                 atol: float | np.ndarray = 1e-9, max_step: float = np.inf, first_step: float | None = None,
-                 min_step: float = 0.0):
+    def __init__(
+        self,
+        fun: Fun,
+        t0: float,
+        y0: np.ndarray,
+        t_bound: float,
+        *,
+        rtol: float = 1e-6,
+        atol: float | np.ndarray = 1e-9,
+        max_step: float = np.inf,
+        first_step: float | None = None,
+        min_step: float = 0.0,
+    ):
         if t_bound <= t0:
             raise ValueError("t_bound must be after t0 (forward integration only)")
         if rtol <= 0 or np.any(np.asarray(atol) < 0):
@@ -75,8 +86,11 @@ class OdeSolver:
         self.status = "running"
         self.nfev = self.njev = self.nlu = self.nsteps = self.nrejected = 0
         self.f = self._fun(self.t, self.y)
-        self.h_abs = min(first_step if first_step is not None else self._initial_step(), self.max_step,
-                         self.t_bound - self.t)
+        self.h_abs = min(
+            first_step if first_step is not None else self._initial_step(),
+            self.max_step,
+            self.t_bound - self.t,
+        )
 
     def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
         self.nfev += 1

@@ -54,16 +54,30 @@ class OdeResult:
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         ends = np.array([d.t for d in self.dense])
         index = np.clip(np.searchsorted(ends, ts, side="left"), 0, len(self.dense) - 1)
-        return np.stack([self.dense[i](tt) for i, tt in zip(index, ts)])
+        return np.stack([self.dense[i](tt) for i, tt in zip(index, ts, strict=True)])
 
     def stats(self) -> dict[str, float | int | str]:
-        return {"method": self.method, "steps": self.nsteps, "rejected": self.nrejected,
-                "rhs_evaluations": self.nfev, "jacobians": self.njev, "factorisations": self.nlu,
-                "wall_time": self.wall_time}
+        return {
+            "method": self.method,
+            "steps": self.nsteps,
+            "rejected": self.nrejected,
+            "rhs_evaluations": self.nfev,
+            "jacobians": self.njev,
+            "factorisations": self.nlu,
+            "wall_time": self.wall_time,
+        }
 
 
-def solve(fun: Callable[[float, np.ndarray], np.ndarray], t_span: tuple[float, float], y0: np.ndarray, *,
-          method: str = "rodas4", events: Sequence[Event] = (), dense: bool = True, **options) -> OdeResult:
+def solve(
+    fun: Callable[[float, np.ndarray], np.ndarray],
+    t_span: tuple[float, float],
+    y0: np.ndarray,
+    *,
+    method: str = "rodas4",
+    events: Sequence[Event] = (),
+    dense: bool = True,
+    **options,
+) -> OdeResult:
     """Integrate ``y' = fun(t, y)`` over ``t_span`` from ``y0`` with one of :data:`METHODS`.
 
     ``options`` go to the solver (rtol, atol, max_step, first_step, jac, vectorized, ...).
@@ -87,8 +101,13 @@ def solve(fun: Callable[[float, np.ndarray], np.ndarray], t_span: tuple[float, f
         t_stop = None
         for i, event in enumerate(events):
             g_new = event.g(solver.t, solver.y)
-            crossed = (g_old[i] < 0 <= g_new) if event.direction > 0 else (
-                (g_old[i] > 0 >= g_new) if event.direction < 0 else (np.sign(g_old[i]) != np.sign(g_new)))
+            crossed = (
+                (g_old[i] < 0 <= g_new)
+                if event.direction > 0
+                else (
+                    (g_old[i] > 0 >= g_new) if event.direction < 0 else (np.sign(g_old[i]) != np.sign(g_new))
+                )
+            )
             if crossed and sol is not None:
                 t_root = _locate(event, sol, solver.t_old, solver.t)
                 t_events[event.name].append(t_root)
@@ -106,8 +125,21 @@ def solve(fun: Callable[[float, np.ndarray], np.ndarray], t_span: tuple[float, f
         ys.append(solver.y.copy())
         if solver.status == "finished":
             status, message = "finished", "reached the end of the interval"
-    return OdeResult(np.array(ts), np.array(ys), t_events, status, message, method, solver.nfev, solver.njev,
-                     solver.nlu, solver.nsteps, solver.nrejected, time.perf_counter() - start, denses)
+    return OdeResult(
+        np.array(ts),
+        np.array(ys),
+        t_events,
+        status,
+        message,
+        method,
+        solver.nfev,
+        solver.njev,
+        solver.nlu,
+        solver.nsteps,
+        solver.nrejected,
+        time.perf_counter() - start,
+        denses,
+    )
 
 
 def _locate(event: Event, sol: DenseOutput, t_old: float, t_new: float) -> float:
@@ -119,7 +151,9 @@ def _locate(event: Event, sol: DenseOutput, t_old: float, t_new: float) -> float
     return illinois(lambda t: event.g(t, sol(t)), t_old, t_new, g_a, g_b)
 
 
-def illinois(g: Callable[[float], float], a: float, b: float, g_a: float, g_b: float, max_iter: int = 100) -> float:
+def illinois(
+    g: Callable[[float], float], a: float, b: float, g_a: float, g_b: float, max_iter: int = 100
+) -> float:
     """Root of g in [a, b] (g_a, g_b of opposite sign) by the Illinois variant of regula falsi.
 
     Superlinear (order 1.44) and bracketing [Dowell & Jarratt, BIT 11 (1971) 168]; converges to

@@ -31,25 +31,29 @@ class DOPRI5(OdeSolver):
     error_estimator_order = 4
     n_stages = 6
     C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
-    A = np.array([
-        [0, 0, 0, 0, 0],
-        [1 / 5, 0, 0, 0, 0],
-        [3 / 40, 9 / 40, 0, 0, 0],
-        [44 / 45, -56 / 15, 32 / 9, 0, 0],
-        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0],
-        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
-    ])
+    A = np.array(
+        [
+            [0, 0, 0, 0, 0],
+            [1 / 5, 0, 0, 0, 0],
+            [3 / 40, 9 / 40, 0, 0, 0],
+            [44 / 45, -56 / 15, 32 / 9, 0, 0],
+            [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0],
+            [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+        ]
+    )
     B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
     E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-    P = np.array([
-        [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-        [0, 0, 0, 0],
-        [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-        [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-        [0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-        [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-        [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-    ])
+    P = np.array(
+        [
+            [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+            [0, 0, 0, 0],
+            [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+            [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+            [0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+            [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+            [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+        ]
+    )
     BETA = 0.04
     """PI controller: h_new = h SAFETY err^-(1/5 - 0.75 BETA) err_old^BETA [HNW93, Eq. IV.2.43c]."""
 
@@ -78,16 +82,22 @@ class DOPRI5(OdeSolver):
             err = h * np.tensordot(self.E, K, axes=(0, 0))
             norm = self.error_norm(err, y, y_new)
             if norm <= 1.0 and np.isfinite(norm):
-                factor = self.MAX_FACTOR if norm == 0 else min(
-                    self.MAX_FACTOR, self.SAFETY * norm**-exponent * self.err_old**self.BETA)
+                factor = (
+                    self.MAX_FACTOR
+                    if norm == 0
+                    else min(self.MAX_FACTOR, self.SAFETY * norm**-exponent * self.err_old**self.BETA)
+                )
                 if rejected:
                     factor = min(1.0, factor)
                 self.err_old = max(norm, 1e-4)
                 break
             self.nrejected += 1
             rejected = True
-            factor = self.MIN_FACTOR if not np.isfinite(norm) else max(
-                self.MIN_FACTOR, self.SAFETY * norm ** -(1 / (self.error_estimator_order + 1)))
+            factor = (
+                self.MIN_FACTOR
+                if not np.isfinite(norm)
+                else max(self.MIN_FACTOR, self.SAFETY * norm ** -(1 / (self.error_estimator_order + 1)))
+            )
             h_abs *= factor
         self.t = t + h if t + h < self.t_bound else self.t_bound
         self.y, self.f = y_new, f_new
@@ -111,8 +121,11 @@ class RK4(OdeSolver):
     B = np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6])
 
     def __init__(self, fun, t0, y0, t_bound, *, first_step=None, max_step=np.inf, **kwargs):
-        step = first_step if first_step is not None else (
-            max_step if np.isfinite(max_step) else (t_bound - t0) / 1000)
+        step = (
+            first_step
+            if first_step is not None
+            else (max_step if np.isfinite(max_step) else (t_bound - t0) / 1000)
+        )
         super().__init__(fun, t0, y0, t_bound, first_step=step, max_step=step, **kwargs)
         self.step_size = step
 
@@ -124,8 +137,9 @@ class RK4(OdeSolver):
         h = self._clip_step(self.step_size)
         k = [f]
         for s in range(1, 4):
-            k.append(self._fun(t + self.C[s] * h, y + h * sum(a * kj for a, kj in zip(self.A[s, :s], k))))
-        y_new = y + h * sum(b * kj for b, kj in zip(self.B, k))
+            increment = sum(a * kj for a, kj in zip(self.A[s, :s], k, strict=True))
+            k.append(self._fun(t + self.C[s] * h, y + h * increment))
+        y_new = y + h * sum(b * kj for b, kj in zip(self.B, k, strict=True))
         t_new = t + h if t + h < self.t_bound - 1e-12 * h else self.t_bound
         self._f_old = f
         self.t, self.y = t_new, y_new

@@ -26,7 +26,7 @@ def column_groups(sparsity: np.ndarray) -> list[list[int]]:
     groups: list[list[int]] = []
     rows_of: list[np.ndarray] = []
     for j in range(sparsity.shape[1]):
-        for g, rows in zip(groups, rows_of):
+        for g, rows in zip(groups, rows_of, strict=True):
             if not np.any(rows & sparsity[:, j]):
                 g.append(j)
                 rows |= sparsity[:, j]
@@ -45,8 +45,9 @@ def _combine(weights: np.ndarray, stages: np.ndarray) -> np.ndarray:
 class RosenbrockDenseOutput(DenseOutput):
     """y(theta) = (1 - theta) y_old + theta (y + (1 - theta) (H1 + theta H2)) [HW96, rodas.f]."""
 
-    def __init__(self, t_old: float, t: float, y_old: np.ndarray, y: np.ndarray, H1: np.ndarray,
-                 H2: np.ndarray):
+    def __init__(
+        self, t_old: float, t: float, y_old: np.ndarray, y: np.ndarray, H1: np.ndarray, H2: np.ndarray
+    ):
         super().__init__(t_old, t)
         self.y_old, self.y, self.H1, self.H2 = y_old, y, H1, H2
 
@@ -109,19 +110,50 @@ class RODAS4(OdeSolver):
     C[2, :2] = [-2.430093356833875, -0.2063599157091915]
     C[3, :3] = [-0.1073529058151375, -9.594562251023355, -20.47028614809616]
     C[4, :4] = [7.496443313967647, -10.24680431464352, -33.99990352819905, 11.70890893206160]
-    C[5, :5] = [8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136,
-                -6.058818238834054]
+    C[5, :5] = [
+        8.083246795921522,
+        -7.981132988064893,
+        -31.52159432874371,
+        16.31930543123136,
+        -6.058818238834054,
+    ]
     m = np.array([*a[4, :4], 1.0, 1.0])
     """Weights of the solution in the transformed form: y_new = y + sum m_j k_j."""
-    H = np.array([
-        [10.12623508344586, -7.487995877610167, -34.80091861555747, -7.992771707568823, 1.025137723295662, 0],
-        [-0.6762803392801253, 6.087714651680015, 16.43084320892478, 24.76722511418386, -6.594389125716872,
-         0],
-    ])
+    H = np.array(
+        [
+            [
+                10.12623508344586,
+                -7.487995877610167,
+                -34.80091861555747,
+                -7.992771707568823,
+                1.025137723295662,
+                0,
+            ],
+            [
+                -0.6762803392801253,
+                6.087714651680015,
+                16.43084320892478,
+                24.76722511418386,
+                -6.594389125716872,
+                0,
+            ],
+        ]
+    )
     """Dense-output coefficients (rows H1, H2 of rodas.f's CONT) over k_1 .. k_6."""
 
-    def __init__(self, fun, t0, y0, t_bound, *, jac=None, vectorized: bool = True, autonomous: bool = True,
-                 jac_sparsity=None, **kwargs):
+    def __init__(
+        self,
+        fun,
+        t0,
+        y0,
+        t_bound,
+        *,
+        jac=None,
+        vectorized: bool = True,
+        autonomous: bool = True,
+        jac_sparsity=None,
+        **kwargs,
+    ):
         self.jac = jac
         self.vectorized = vectorized
         self.autonomous = autonomous
@@ -222,8 +254,11 @@ class RODAS4(OdeSolver):
                 break
             self.nrejected += 1
             rejected = True
-            h_abs *= self.MIN_FACTOR if not np.isfinite(norm) else max(
-                self.MIN_FACTOR, self.SAFETY * norm ** (-1 / (self.error_estimator_order + 1)))
+            h_abs *= (
+                self.MIN_FACTOR
+                if not np.isfinite(norm)
+                else max(self.MIN_FACTOR, self.SAFETY * norm ** (-1 / (self.error_estimator_order + 1)))
+            )
         # step accepted: predictive (Gustafsson) controller as in rodas.f [HW96, Eq. IV.8.21]
         q = 1 / (self.error_estimator_order + 1)
         factor = self.MAX_FACTOR if norm == 0 else self.SAFETY * norm**-q

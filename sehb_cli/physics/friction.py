@@ -16,10 +16,9 @@ All functions accept numpy arrays (a leading batch axis) as well as floats.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 

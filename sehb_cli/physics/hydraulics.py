@@ -22,7 +22,9 @@ MIN_ABSOLUTE_PRESSURE = 1e3
 """Floor of the absolute pressure in the air model, [Pa]: keeps E'(p) finite in cavitation."""
 
 
-def effective_bulk_modulus(p, bulk_modulus, air_content, atmospheric_pressure, polytropic_exponent=1.4, xp=array):
+def effective_bulk_modulus(
+    p, bulk_modulus, air_content, atmospheric_pressure, polytropic_exponent=1.4, xp=array
+):
     """Bulk modulus of oil with undissolved air, [Pa], at gauge pressure ``p`` [Pa].
 
     E'(p) = E (1 + a r) / (1 + a r E / (n p_abs)),  r = (p_atm / p_abs)^(1/n),
@@ -66,8 +68,16 @@ def check_valve_flow(dp, conductance, cracking_pressure, opening_pressure, trans
     return conductance * opening * signed_root(xp.maximum(dp, 0.0), transition, xp)
 
 
-def gas_accumulator_volume(p, capacity, gas_volume, precharge, polytropic_exponent, atmospheric_pressure,
-                           width_fraction=0.005, xp=array):
+def gas_accumulator_volume(
+    p,
+    capacity,
+    gas_volume,
+    precharge,
+    polytropic_exponent,
+    atmospheric_pressure,
+    width_fraction=0.005,
+    xp=array,
+):
     """Oil volume in a piston accumulator and its compliance, ([m^3], [m^3/Pa]), at gauge ``p``.
 
     Gas law p V^n = const from the precharge (gas volume ``gas_volume`` when empty):
@@ -92,8 +102,9 @@ def _sigmoid(x, xp=array):
     return 0.5 * (1.0 + xp.tanh(0.5 * x))
 
 
-def cylinder_friction(v, breakaway_force, coulomb_force, viscous_coefficient, stribeck_velocity,
-                      smoothing_velocity, xp=array):
+def cylinder_friction(
+    v, breakaway_force, coulomb_force, viscous_coefficient, stribeck_velocity, smoothing_velocity, xp=array
+):
     """Seal friction of a cylinder, [N], opposing the velocity ``v`` [m/s] ([NOTES] 4).
 
     F = (F_c + (F_s - F_c) exp(-(v / v_s)^2)) tanh(v / v_eps) + b v: breakaway F_s at rest,

@@ -24,18 +24,31 @@ def _logaddexp0(x: float) -> float:
 
 
 scalar = SimpleNamespace(
-    tanh=math.tanh, exp=math.exp, sqrt=math.sqrt, log=math.log, log1p=math.log1p,
+    tanh=math.tanh,
+    exp=math.exp,
+    sqrt=math.sqrt,
+    log=math.log,
+    log1p=math.log1p,
     maximum=lambda a, b: a if a > b else b,
     minimum=lambda a, b: a if a < b else b,
-    clip=_clip, logaddexp0=_logaddexp0, abs=abs,
+    clip=_clip,
+    logaddexp0=_logaddexp0,
+    abs=abs,
     where=lambda cond, a, b: a if cond else b,
 )
 """Scalar namespace: float in, float out."""
 
 array = SimpleNamespace(
-    tanh=np.tanh, exp=np.exp, sqrt=np.sqrt, log=np.log, log1p=np.log1p,
-    maximum=np.maximum, minimum=np.minimum,
+    tanh=np.tanh,
+    exp=np.exp,
+    sqrt=np.sqrt,
+    log=np.log,
+    log1p=np.log1p,
+    maximum=np.maximum,
+    minimum=np.minimum,
     clip=lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi),  # np.clip costs ~7 us a call
-    logaddexp0=lambda x: np.logaddexp(0.0, x), abs=np.abs, where=np.where,
+    logaddexp0=lambda x: np.logaddexp(0.0, x),
+    abs=np.abs,
+    where=np.where,
 )
 """Array namespace: numpy with the cheaper clip."""

@@ -1,0 +1,315 @@
+"""Stability engine: the linearised closed loop over the operating envelope ([PTMC07] Sec. 3, 5).
+
+The paper gives a lower bound of the P gain at one operating point (Eq. 18), neglects the valve
+dynamics and leaves "a global stability criterion on the basis of value ranges of V_Qy and V_Qdp"
+as future work. ``check(spec, gain)`` sweeps the operating points that occur in service (friction
+coefficient, supporting-force level, valve opening, each loaded side of the supporting cylinder)
+and returns the stable gain interval over the whole envelope, its worst cases and the margins of
+the configured gain. ``numerical_poles`` linearises the nonlinear model of ``simulate`` at the same
+points, so the two can be held together. No I/O, no printing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sehb_cli.errors import ValidityError
+from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, BrakeModel
+from sehb_cli.model.parameters import BrakeParameters, from_spec
+from sehb_cli.ode.rosenbrock import RODAS4
+from sehb_cli.physics import brake, linear
+from sehb_cli.physics import hydraulics as hy
+from sehb_cli.sizing import friction_model, resolve, size
+from sehb_cli.spec import Spec
+
+FORCE_FRACTIONS = (0.05, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 1.0)
+"""Supporting-force levels as fractions of the design supporting force (first contact to maximum)."""
+OPENINGS = (0.02, 0.1, 0.25, 0.5, 0.75, 1.0)
+"""Valve openings y0 / y_max swept (the closed valve y0 = 0 has V_Qdp = 0: no lower bound)."""
+MU_POINTS = 7
+OPERATING_TRAVEL = 0.2
+"""Supporting-piston travel of the numerical linearisation states, as a fraction of its stroke."""
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """One linearisation point and its analysis (SI)."""
+
+    side: str
+    mu: float
+    force: float
+    opening: float
+    support_pressure: float
+    actuator_pressure: float
+    pressure_difference: float
+    kappa: float
+    v_qy: float
+    v_qdp: float
+    capacitance: float
+    pole_paper: float
+    pole: float
+    gain_min_paper: float
+    gain_min: float
+    gain_max: float
+    closed_loop_max_real: float
+    stable: bool
+
+    def margin(self, gain: float) -> float:
+        """Smaller of K / K_min and K_max / K (>= 1 inside the interval)."""
+        low = gain / self.gain_min if self.gain_min > 0 else math.inf
+        high = self.gain_max / gain if gain > 0 else math.inf
+        return min(low, high)
+
+
+@dataclass
+class StabilityResult:
+    """The stable gain interval over the envelope and where it is tightest."""
+
+    gain: float
+    gain_min: float
+    gain_min_paper: float
+    gain_max: float
+    worst_min: OperatingPoint
+    worst_max: OperatingPoint
+    points: list[OperatingPoint]
+    mu_range: tuple[float, float]
+    force_range: tuple[float, float]
+    sides: tuple[str, ...]
+    open_loop_unstable_poles: int
+    notices: list[str]
+
+    @property
+    def stable(self) -> bool:
+        return all(p.stable for p in self.points)
+
+    @property
+    def margin_min(self) -> float:
+        """K / K_min over the envelope (>= 1: the gain is above the lower bound everywhere)."""
+        return self.gain / self.gain_min if self.gain_min > 0 else math.inf
+
+    @property
+    def margin_max(self) -> float:
+        """K_max / K over the envelope (>= 1: below the upper bound everywhere)."""
+        return self.gain_max / self.gain
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of ``sehb check-stability --json`` (a public contract)."""
+        return {
+            "stable": self.stable,
+            "gain": self.gain,
+            "gain_min": self.gain_min,
+            "gain_min_paper": self.gain_min_paper,
+            "gain_max": self.gain_max,
+            "margin_min": self.margin_min,
+            "margin_max": self.margin_max,
+            "worst_case": {
+                "gain_min": dataclasses.asdict(self.worst_min),
+                "gain_max": dataclasses.asdict(self.worst_max),
+            },
+            "open_loop_unstable_poles": self.open_loop_unstable_poles,
+            "envelope": {
+                "mu": list(self.mu_range),
+                "force": list(self.force_range),
+                "openings": list(OPENINGS),
+                "sides": list(self.sides),
+            },
+            "points": [dataclasses.asdict(p) for p in self.points],
+            "notices": self.notices,
+        }
+
+
+def _sides(spec: Spec) -> tuple[str, ...]:
+    cyl = spec.support_cylinder
+    if cyl.rod_ends == "double":
+        return ("forward",)
+    return ("forward", "reverse") if spec.vehicle.travel == "both" else ("forward",)
+
+
+def mu_range(spec: Spec, forces: np.ndarray) -> tuple[float, float]:
+    """The friction coefficients met in service: [mu_min, mu_max], widened to what the
+    state-dependent model gives over the envelope's pad pressures and sliding speeds."""
+    fr = spec.friction
+    lo, hi = fr.mu_min, fr.mu_max
+    if fr.model == "state-dependent":
+        model = friction_model(spec)
+        v_top = brake.sliding_speed(
+            spec.vehicle.max_speed, spec.wheel.diameter_worn, spec.disc.friction_radius
+        )
+        speeds = np.linspace(fr.speed_clamp, v_top, 12)
+        normal = forces.max() * spec.calliper.ratio / (2 * np.array([lo, hi]))
+        pressures = (
+            np.linspace(forces.min() * spec.calliper.ratio / (2 * hi), normal.max(), 12) / spec.pads.area
+        )
+        values = model.mu(pressures[:, None], speeds[None, :])
+        lo, hi = min(lo, float(values.min())), max(hi, float(values.max()))
+    return lo, hi
+
+
+def analyse_point(
+    params: BrakeParameters, side: str, mu: float, force: float, opening: float, gain: float
+) -> OperatingPoint | None:
+    """Linearise the reduced loop at one operating point; None where the brake cannot self-energise
+    (the supporting pressure does not exceed the actuator pressure there)."""
+    p = params
+    p_lp = p.lp_initial
+    p_sup = (force + p_lp * p.area_b) / p.area_a  # F = p_A A_A - p_B A_B, p_B at the low pressure
+    normal = force * p.gear_ratio / (2 * mu)
+    x_a = p.clearance + normal / p.total_stiffness
+    spring = p.actuator_spring_force - p.actuator_spring_rate * x_a
+    # the ring drains through the meter-out edge of the same opening: with the piston moving,
+    # Q_ring / Q_bore = A_ring / A_bore, so p_ring - p_LP = r (p_Sup - p_BA), r = (A_ring / A_bore)^2;
+    # with the force balance p_BA A_bore - p_ring A_ring = F_N - F_spring this gives p_BA
+    r = (p.actuator_area_ring / p.actuator_area_bore) ** 2
+    p_ba = (normal - spring + p.actuator_area_ring * (p_lp + r * p_sup)) / (
+        p.actuator_area_bore + r * p.actuator_area_ring
+    )
+    dp = p_sup - p_ba
+    if dp <= 0 or p_ba <= 0:
+        return None
+    kappa = 2 * mu * p.actuator_area_bore / (p.gear_ratio * p.area_a)
+    v_qy, v_qdp = linear.valve_coefficients(p.valve_conductance, opening, dp)
+    _, v_qdp_paper = linear.valve_coefficients(p.valve_conductance, opening, p_sup)
+    v_qy_paper, _ = linear.valve_coefficients(p.valve_conductance, opening, p_sup)
+    volume = p.actuator_volume_bore + p.actuator_area_bore * x_a
+    modulus = float(hy.effective_bulk_modulus(p_ba, p.bulk_modulus, p.air_content, p.atmospheric_pressure))
+    c_h = linear.hydraulic_capacitance(volume, modulus, p.actuator_area_bore, p.total_stiffness)
+    g = linear.self_energisation_gain(mu, p.actuator_area_bore, p.gear_ratio)
+    pole = linear.open_loop_pole(v_qdp, c_h, kappa, "full")
+    pole_paper = linear.open_loop_pole(v_qdp_paper, c_h, kappa, "paper")
+    k_min = linear.gain_min(v_qy, v_qdp, p.area_a, mu, p.actuator_area_bore, p.gear_ratio, "full")
+    k_min_paper = linear.gain_min(
+        v_qy_paper, v_qdp_paper, p.area_a, mu, p.actuator_area_bore, p.gear_ratio, "paper"
+    )
+    b = v_qy / c_h
+    k_max = linear.gain_max(pole, b, g, p.valve_omega, p.valve_damping)
+    poles = linear.closed_loop_poles(pole, b, g, gain, p.valve_omega, p.valve_damping)
+    max_real = float(np.max(poles.real))
+    return OperatingPoint(
+        side,
+        mu,
+        force,
+        opening,
+        p_sup,
+        p_ba,
+        dp,
+        kappa,
+        v_qy,
+        v_qdp,
+        c_h,
+        pole_paper,
+        pole,
+        k_min_paper,
+        k_min,
+        k_max,
+        max_real,
+        bool(max_real < 0),
+    )
+
+
+def check(spec: Spec, gain: float | None = None) -> StabilityResult:
+    """The stable gain interval [K_min, K_max] over the whole operating envelope."""
+    spec, _ = resolve(spec)
+    k = spec.controller.gain if gain is None else gain
+    if not (k > 0 and math.isfinite(k)):
+        raise ValidityError(f"--gain: {k:g} 1/N; expected a positive gain such as '0.9e-3 1/N'")
+    design_force = size(spec).value("support_force")
+    forces = design_force * np.array(FORCE_FRACTIONS)
+    lo, hi = mu_range(spec, forces)
+    mus = np.linspace(lo, hi, MU_POINTS)
+    points, notices = [], []
+    skipped = 0
+    sides = _sides(spec)
+    for side in sides:
+        params = from_spec(spec, reference=0.0, direction=side, mu=lo, gain=k)
+        for mu in mus:
+            for force in forces:
+                for opening in OPENINGS:
+                    point = analyse_point(params, side, float(mu), float(force), opening, k)
+                    if point is None:
+                        skipped += 1
+                    else:
+                        points.append(point)
+    if not points:
+        raise ValidityError("no operating point of the envelope self-energises; check the sizing first")
+    if skipped:
+        notices.append(
+            f"{skipped} operating points left out: the supporting pressure does not exceed the "
+            "actuator pressure there (no self-energisation)"
+        )
+    worst_min = max(points, key=lambda p: p.gain_min)
+    worst_max = min(points, key=lambda p: p.gain_max)
+    unstable = 1 if any(p.pole > 0 for p in points) else 0
+    notices.append(
+        "reduced model of [PTMC07] Fig. 2 with the valve as a second-order system; the supporting "
+        "cylinder, check valves and accumulators are taken as stiff (see the README)"
+    )
+    return StabilityResult(
+        k,
+        worst_min.gain_min,
+        max(p.gain_min_paper for p in points),
+        worst_max.gain_max,
+        worst_min,
+        worst_max,
+        points,
+        (float(lo), float(hi)),
+        (float(forces.min()), float(forces.max())),
+        sides,
+        unstable,
+        notices,
+    )
+
+
+# --- numerical linearisation of the nonlinear model ----------------------------------------------
+
+
+def operating_state(params: BrakeParameters, point: OperatingPoint) -> np.ndarray:
+    """A state of the nonlinear model at the operating point: valve at y0, oil flowing from the loaded
+    supporting chamber through the open check valve and the valve into the actuator, pistons sliding."""
+    p = params
+    q = p.valve_conductance * point.opening * math.sqrt(point.pressure_difference)
+    y = np.zeros(12)
+    # the supporting piston is out of its centre while braking (the oil for the actuator and the
+    # accumulator has left chamber A): at x = 0 the smoothed preload would lock it (1.3e7 N/m)
+    y[INDEX["x_support"]] = OPERATING_TRAVEL * p.stroke_a
+    y[INDEX["v_support"]] = q / p.area_a
+    y[INDEX["p_hp"]] = point.support_pressure
+    y[INDEX["p_a"]] = (
+        point.support_pressure + p.check_cracking + p.check_opening + (q / p.check_conductance) ** 2
+    )
+    y[INDEX["p_b"]] = y[INDEX["p_lp"]] = p.lp_initial
+    y[INDEX["spool"]] = point.opening
+    y[INDEX["x_actuator"]] = p.clearance + point.force * p.gear_ratio / (2 * point.mu) / p.total_stiffness
+    y[INDEX["v_actuator"]] = q / p.actuator_area_bore
+    y[INDEX["p_bore"]] = point.actuator_pressure
+    y[INDEX["p_ring"]] = (
+        p.lp_initial + (p.actuator_area_ring / p.actuator_area_bore) ** 2 * point.pressure_difference
+    )
+    return y
+
+
+def numerical_poles(spec: Spec, point: OperatingPoint, gain: float | None = None) -> np.ndarray:
+    """Eigenvalues of the finite-difference Jacobian of the nonlinear model at ``point``: open loop
+    (valve held at y0) when ``gain`` is None, else closed with the P controller at that gain."""
+    spec, _ = resolve(spec)
+    params = from_spec(
+        spec,
+        reference=point.force,
+        direction=point.side,
+        mu=point.mu,
+        gain=gain,
+        open_loop_opening=point.opening if gain is None else None,
+    )
+    if gain is not None:  # the reference that holds the valve at y0 at this force
+        params = dataclasses.replace(params, reference=point.force + point.opening / gain)
+    model = BrakeModel(params)
+    y = operating_state(params, point)
+    solver = RODAS4(
+        model.rhs, 0.0, y, 1.0, rtol=1e-8, atol=1e-8 * SCALES, vectorized=False, jac_sparsity=JAC_SPARSITY
+    )
+    jac = solver._jacobian(0.0, y, model.rhs(0.0, y))
+    return np.linalg.eigvals(jac)
