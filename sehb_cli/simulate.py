@@ -311,29 +311,7 @@ def requirement_checks(spec: Spec, metrics: dict[str, Any], options: StepOptions
     checks: list[Check] = []
 
     def check(name, value, relation, limit, unit, description, source="spec"):
-        if value is None:
-            checks.append(
-                Check(name, False, math.nan, float(limit), 0.0, unit, relation, description, source)
-            )
-            return
-        margin = (
-            (limit / value if value > 0 else math.inf)
-            if relation == "<="
-            else (value / limit if limit > 0 else math.inf)
-        )
-        checks.append(
-            Check(
-                name,
-                bool(margin >= 1.0),
-                float(value),
-                float(limit),
-                float(margin),
-                unit,
-                relation,
-                description,
-                source,
-            )
-        )
+        checks.append(Check.of(name, value, relation, limit, unit, description, source))
 
     if options.valve_open is not None:
         return checks  # open loop: nothing to require of a controller that is not there

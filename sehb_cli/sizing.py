@@ -7,6 +7,7 @@ design check. No I/O, no printing: the command layer renders the result.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -45,6 +46,36 @@ class Check:
     relation: str
     description: str
     source: str
+
+    @classmethod
+    def of(
+        cls,
+        name: str,
+        value: float | None,
+        relation: str,
+        limit: float,
+        unit: str,
+        description: str,
+        source: str,
+    ) -> Check:
+        """The check of ``value relation limit``; a missing value (never reached) fails with margin 0."""
+        if value is None:
+            return cls(name, False, math.nan, float(limit), 0.0, unit, relation, description, source)
+        if relation == "<=":
+            margin = limit / value if value > 0 else math.inf
+        else:
+            margin = value / limit if limit > 0 else math.inf
+        return cls(
+            name,
+            bool(margin >= 1.0),
+            float(value),
+            float(limit),
+            float(margin),
+            unit,
+            relation,
+            description,
+            source,
+        )
 
 
 @dataclass(frozen=True)
@@ -258,23 +289,7 @@ def size(spec: Spec) -> SizingResult:
     def check(
         name: str, value: float, relation: str, limit: float, unit: str, description: str, source: str
     ) -> None:
-        if relation == "<=":
-            margin = limit / value if value > 0 else float("inf")
-        else:
-            margin = value / limit if limit > 0 else float("inf")
-        checks.append(
-            Check(
-                name,
-                bool(margin >= 1.0),
-                float(value),
-                float(limit),
-                float(margin),
-                unit,
-                relation,
-                description,
-                source,
-            )
-        )
+        checks.append(Check.of(name, value, relation, limit, unit, description, source))
 
     # requirements: deceleration, adhesion, energy
     g = "requirements"
