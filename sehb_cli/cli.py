@@ -156,7 +156,9 @@ def _mu_change(text: str | None) -> tuple[float, float] | None:
         raise UnitError(
             f"--mu-change: '{value}' is not a number; expected TIME:MU such as '0.4s:0.45'"
         ) from None
-    return _quantity_option(when, "s", "--mu-change"), mu
+    at = _quantity_option(when, "s", "--mu-change")
+    assert at is not None
+    return at, mu
 
 
 UNITS = {

@@ -213,7 +213,9 @@ def step_response(spec: Spec, options: StepOptions) -> StepResponse:
         events.setdefault(name, None)
 
     # sample the dense output uniformly (segment by segment, parameters of each)
-    t_parts, y_parts, sig_parts = [], [], []
+    t_parts: list[np.ndarray] = []
+    y_parts: list[np.ndarray] = []
+    sig_parts: list[dict[str, np.ndarray]] = []
     for (t0, t1, _), result, model in zip(segments, results, models, strict=True):
         n = max(2, int(round((t1 - t0) / SAMPLE_INTERVAL)) + 1)
         ts = np.linspace(t0, t1, n)
@@ -383,7 +385,7 @@ def step_response_batch(spec: Spec, options: StepOptions, **arrays: Any) -> Batc
         atol=atol * SCALES,
         max_step=options.max_step,
         dense=False,
-        **({"vectorized": True} if options.method == "rodas4" else {}),
+        **({"vectorized": True} if options.method == "rodas4" else {}),  # type: ignore[arg-type]
     )
     if not result.success:
         raise IntegrationError(f"integration failed ({options.method}): {result.message}")

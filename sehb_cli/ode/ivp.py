@@ -108,7 +108,7 @@ def solve(
                     (g_old[i] > 0 >= g_new) if event.direction < 0 else (np.sign(g_old[i]) != np.sign(g_new))
                 )
             )
-            if crossed and sol is not None:
+            if crossed and sol is not None and solver.t_old is not None:
                 t_root = _locate(event, sol, solver.t_old, solver.t)
                 t_events[event.name].append(t_root)
                 if event.terminal:
@@ -116,7 +116,7 @@ def solve(
             g_old[i] = g_new
         if dense and sol is not None:
             denses.append(sol)
-        if t_stop is not None:
+        if t_stop is not None and sol is not None:
             ts.append(t_stop)
             ys.append(sol(t_stop))
             status, message = "terminated", "a terminal event occurred"

@@ -106,6 +106,7 @@ class DOPRI5(OdeSolver):
         return True, None
 
     def _dense_output_impl(self) -> DenseOutput:
+        assert self.t_old is not None and self.y_old is not None
         Q = np.tensordot(self.K, self.P, axes=(0, 0))  # (..., n, 4)
         return RungeKuttaDenseOutput(self.t_old, self.t, self.y_old, Q)
 
@@ -147,4 +148,5 @@ class RK4(OdeSolver):
         return True, None
 
     def _dense_output_impl(self) -> DenseOutput:
+        assert self.t_old is not None and self.y_old is not None
         return HermiteDenseOutput(self.t_old, self.t, self.y_old, self.y, self._f_old, self.f)

@@ -158,7 +158,7 @@ class RODAS4(OdeSolver):
         self.vectorized = vectorized
         self.autonomous = autonomous
         self.sparsity = None if jac_sparsity is None else np.asarray(jac_sparsity, dtype=bool)
-        self.groups = None if jac_sparsity is None else column_groups(self.sparsity)
+        self.groups = None if self.sparsity is None else column_groups(self.sparsity)
         super().__init__(fun, t0, y0, t_bound, **kwargs)
         self._J: np.ndarray | None = None
         self._ft: np.ndarray | None = None
@@ -180,7 +180,7 @@ class RODAS4(OdeSolver):
         # call so that a vectorised fun's rounding (which may differ from its single-state path)
         # cancels in the differences
         eye = np.vstack([np.eye(n), np.zeros((1, n))])
-        if y.ndim == 1 and self.groups is not None and not self.vectorized:
+        if y.ndim == 1 and self.groups is not None and self.sparsity is not None and not self.vectorized:
             J = np.zeros((n, n))
             for group in self.groups:
                 step = np.zeros(n)
@@ -277,6 +277,7 @@ class RODAS4(OdeSolver):
         return True, None
 
     def _dense_output_impl(self) -> DenseOutput:
+        assert self.t_old is not None and self.y_old is not None
         H1 = _combine(self.H[0], self._k)
         H2 = _combine(self.H[1], self._k)
         return RosenbrockDenseOutput(self.t_old, self.t, self.y_old, self.y, H1, H2)
