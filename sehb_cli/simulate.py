@@ -19,6 +19,7 @@ from sehb_cli.errors import IntegrationError, ValidityError
 from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, STATES, BrakeModel
 from sehb_cli.model.parameters import BrakeParameters, from_spec
 from sehb_cli.ode import METHODS, Event, solve
+from sehb_cli.ode.batch import solve_batch
 from sehb_cli.physics import hydraulics as hy
 from sehb_cli.physics.xp import scalar
 from sehb_cli.sizing import Check, friction_model, resolve
@@ -364,31 +365,34 @@ class BatchResponse:
     integrator: dict[str, Any]
 
 
-def step_response_batch(spec: Spec, options: StepOptions, **arrays: Any) -> BatchResponse:
+def step_response_batch(
+    spec: Spec, options: StepOptions, t_eval: np.ndarray | None = None, **arrays: Any
+) -> BatchResponse:
     """Integrate one step response for each member of a parameter batch in one vectorised call.
 
     ``arrays`` name :class:`~sehb_cli.model.parameters.BrakeParameters` fields with one value per
-    member (for example ``mu=np.linspace(0.3, 0.45, 100)``). The error norm is the maximum over the
-    members, so every member is integrated at least as accurately as alone.
+    member (for example ``mu=np.linspace(0.3, 0.45, 100)``). Each member keeps its own step size
+    (:func:`sehb_cli.ode.batch.solve_batch`: RODAS4 member by member, every stage one call for all),
+    so it is integrated as accurately as alone. ``t_eval`` samples the trajectories (default: ends).
     """
     options.validate()
+    if options.method != "rodas4" or options.mu_change is not None:
+        raise ValidityError("a batch runs with --method rodas4 and without --mu-change")
     spec, _ = resolve(spec)
     params = step_parameters(spec, options).stack(**arrays)
     model = BrakeModel(params)
     atol = options.atol if options.atol is not None else options.rtol
-    result = solve(
+    result = solve_batch(
         model.rhs,
         (0.0, options.t_end),
         model.initial_state(),
-        method=options.method,
+        t_eval=t_eval,
         rtol=options.rtol,
         atol=atol * SCALES,
-        max_step=options.max_step,
-        dense=False,
-        **({"vectorized": True} if options.method == "rodas4" else {}),  # type: ignore[arg-type]
+        jac_sparsity=JAC_SPARSITY,
     )
-    if not result.success:
-        raise IntegrationError(f"integration failed ({options.method}): {result.message}")
+    if not result.success.all():
+        raise IntegrationError(f"integration failed (rodas4 batch): {result.message}")
     y_end = result.y[-1]
     force = y_end[:, INDEX["p_a"]] * params.area_a - y_end[:, INDEX["p_b"]] * params.area_b
     return BatchResponse(options, params, result.t, result.y, force, result.stats())

@@ -204,3 +204,50 @@ def test_step_size_underflow_is_reported():
 
     result = solve(blow_up, (0.0, 2.0), np.array([1.0]), rtol=1e-6, atol=1e-9)
     assert result.status == "failed" and ("underflow" in result.message or "non-finite" in result.message)
+
+
+def test_batch_solver_members_step_independently():
+    """solve_batch: each member keeps its own step; every member meets its exact solution, and the
+    iterations are those of the hardest member, not the sum."""
+    from sehb_cli.ode.batch import solve_batch
+
+    omegas = np.array([1.0, 5.0, 40.0])
+
+    def fun(t, y):
+        w = np.repeat(omegas, y.shape[0] // 3)
+        return np.stack([y[:, 1], -(w**2) * y[:, 0]], -1)
+
+    ts = np.linspace(0.0, 2.0, 21)
+    result = solve_batch(fun, (0.0, 2.0), np.tile([1.0, 0.0], (3, 1)), t_eval=ts, rtol=1e-9, atol=1e-11)
+    assert result.success.all()
+    for i, w in enumerate(omegas):
+        assert np.allclose(result.y[:, i, 0], np.cos(w * ts), atol=1e-6)
+    assert result.nsteps[0] < result.nsteps[2] / 3  # the slow member took far fewer steps
+    assert result.iterations <= result.nsteps[2] + result.nrejected[2] + 1
+
+
+def test_batch_solver_on_a_stiff_batch():
+    """Robertson with three rate constants, against scipy's Radau member by member."""
+    from sehb_cli.ode.batch import solve_batch
+
+    k3 = np.array([1e4, 3e4, 1e5])
+
+    def fun(t, y):
+        c = np.repeat(k3, y.shape[0] // 3)
+        y1, y2, y3 = y[:, 0], y[:, 1], y[:, 2]
+        return np.stack([-0.04 * y1 + c * y2 * y3, 0.04 * y1 - c * y2 * y3 - 3e7 * y2**2, 3e7 * y2**2], -1)
+
+    y0 = np.tile([1.0, 0.0, 0.0], (3, 1))
+    result = solve_batch(fun, (0.0, 10.0), y0, rtol=1e-7, atol=np.array([1e-10, 1e-14, 1e-10]))
+    assert result.success.all()
+    for i, c in enumerate(k3):
+
+        def single(t, y, c=c):
+            return [
+                -0.04 * y[0] + c * y[1] * y[2],
+                0.04 * y[0] - c * y[1] * y[2] - 3e7 * y[1] ** 2,
+                3e7 * y[1] ** 2,
+            ]
+
+        ref = solve_ivp(single, (0.0, 10.0), [1.0, 0.0, 0.0], method="Radau", rtol=1e-11, atol=1e-16)
+        assert np.allclose(result.y[-1, i], ref.y[:, -1], rtol=1e-5, atol=1e-12)

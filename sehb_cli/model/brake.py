@@ -48,6 +48,7 @@ STATES = (
 )
 INDEX = {name: i for i, name in enumerate(STATES)}
 N_STATES = len(STATES)
+_PRESSURES = [INDEX[name] for name in ("p_a", "p_b", "p_hp", "p_lp", "p_bore", "p_ring")]
 _DEPENDS = {
     # each state's rate and the states it depends on, read off the equations in ``evaluate``
     "x_support": ("v_support",),
@@ -112,8 +113,17 @@ def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False)
         y.tolist() if single else (y[:, i] for i in range(N_STATES))
     )
 
-    def modulus(q):
-        return hy.effective_bulk_modulus(q, p.bulk_modulus, p.air_content, p.atmospheric_pressure, xp=xp)
+    # laws that apply alike to several pressures: one call per value on floats, one call on a
+    # stack for a batch (numpy's per-call overhead, not the arithmetic, is the cost there)
+    def moduli(pressures):
+        return hy.effective_bulk_modulus(
+            pressures, p.bulk_modulus, p.air_content, p.atmospheric_pressure, xp=xp
+        )
+
+    if single:
+        e_a, e_b, e_h, e_l, e_1, e_2 = (moduli(q) for q in (pa, pb, ph, pl, p1, p2))
+    else:
+        e_a, e_b, e_h, e_l, e_1, e_2 = moduli(y[:, _PRESSURES].T)
 
     # contact and friction: F_N through the stiffness chain, F_brake = 2 mu F_N ([PTMC07] Sec. 3)
     penetration, d_pen = hy.soft_contact(xa - p.clearance, CONTACT_WIDTH, xp)
@@ -147,11 +157,12 @@ def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False)
             dp, p.check_conductance, p.check_cracking, p.check_opening, p.valve_transition, xp
         )
 
-    q_ah, q_bh, q_la, q_lb = check(pa - ph), check(pb - ph), check(pl - pa), check(pl - pb)
+    drops = (pa - ph, pb - ph, pl - pa, pl - pb)
+    q_ah, q_bh, q_la, q_lb = (check(dp) for dp in drops) if single else check(np.stack(drops))
     v_a = xp.maximum(p.volume_a - p.area_a * xs, 1e-3 * p.volume_a)
     v_b = xp.maximum(p.volume_b + p.area_b * xs, 1e-3 * p.volume_b)
-    dpa = modulus(pa) / v_a * (p.area_a * vs - q_ah + q_la)  # dp/dt = E'(p) / V (sum Q - dV/dt), [NOTES] 4
-    dpb = modulus(pb) / v_b * (-p.area_b * vs - q_bh + q_lb)
+    dpa = e_a / v_a * (p.area_a * vs - q_ah + q_la)  # dp/dt = E'(p) / V (sum Q - dV/dt), [NOTES] 4
+    dpb = e_b / v_b * (-p.area_b * vs - q_bh + q_lb)
 
     # zero-overlap 4/3 valve, four metering edges Q = B y sqrt(dp) ([PTMC07] Eq. 3)
     opening = xp.clip(yv, -1.0, 1.0)
@@ -165,8 +176,8 @@ def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False)
     # brake actuator: m a = p1 A1 - p2 A2 + F_spring - F_N - friction - stops
     v_1 = xp.maximum(p.actuator_volume_bore + p.actuator_area_bore * xa, 1e-3 * p.actuator_volume_bore)
     v_2 = xp.maximum(p.actuator_volume_ring - p.actuator_area_ring * xa, 1e-3 * p.actuator_volume_ring)
-    dp1 = modulus(p1) / v_1 * (q_pa - q_at - p.actuator_area_bore * va)
-    dp2 = modulus(p2) / v_2 * (q_pb - q_bt + p.actuator_area_ring * va)
+    dp1 = e_1 / v_1 * (q_pa - q_at - p.actuator_area_bore * va)
+    dp2 = e_2 / v_2 * (q_pb - q_bt + p.actuator_area_ring * va)
     spring_a = p.actuator_spring_force - p.actuator_spring_rate * xa
     seal_a = hy.cylinder_friction(
         va,
@@ -198,8 +209,8 @@ def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False)
     vol_l, c_l = hy.gas_accumulator_volume(
         pl, p.lp_capacity, p.lp_gas_volume, p.lp_precharge, p.gas_exponent, p.atmospheric_pressure, xp=xp
     )
-    dph = (q_ah + q_bh - q_pa - q_pb) / (p.hp_line_volume / modulus(ph) + c_h)
-    dpl = (q_at + q_bt - q_la - q_lb) / (p.lp_line_volume / modulus(pl) + c_l)
+    dph = (q_ah + q_bh - q_pa - q_pb) / (p.hp_line_volume / e_h + c_h)
+    dpl = (q_at + q_bt - q_la - q_lb) / (p.lp_line_volume / e_l + c_l)
 
     # P controller on the measured supporting force ([PTMC07] Eq. 17 with G_R = K_R), spool as a
     # second-order system with the command saturated at the full opening

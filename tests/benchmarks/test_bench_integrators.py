@@ -13,6 +13,7 @@ fastest scipy method.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -20,9 +21,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from sehb_cli.io import load_spec
-from sehb_cli.model.brake import JAC_SPARSITY, SCALES, BrakeModel
+from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, BrakeModel
 from sehb_cli.ode import solve
-from sehb_cli.simulate import StepOptions, step_parameters, step_response, step_response_batch
+from sehb_cli.simulate import StepOptions, step_parameters, step_response_batch
 from sehb_cli.sizing import resolve
 
 pytestmark = pytest.mark.benchmark
@@ -104,23 +105,39 @@ def test_default_method_against_scipy(problem):
 
 
 def test_vectorised_batch_against_single_runs():
+    """Like with like: the same integration (rodas4, rtol 1e-5, no events, no sampling) of 100
+    parameter sets, one vectorised call against a loop of single runs."""
     spec = load_spec().spec
     mus = np.linspace(0.3, 0.45, 100)
-    options = StepOptions(step=STEP, friction="constant", t_end=T_END)
+    options = StepOptions(step=STEP, friction="constant", t_end=T_END, rtol=1e-5)
     start = time.perf_counter()
     batch = step_response_batch(spec, options, mu=mus)
     t_batch = time.perf_counter() - start
+    resolved, _ = resolve(spec)
+    base = step_parameters(resolved, options)
+    finals, steps = [], 0
     start = time.perf_counter()
-    singles = [
-        step_response(spec, StepOptions(step=STEP, friction="constant", mu=float(mu), t_end=T_END))
-        for mu in mus
-    ]
+    for mu in mus:
+        model = BrakeModel(dataclasses.replace(base, mu=float(mu)))
+        r = solve(
+            model.rhs,
+            (0, T_END),
+            model.initial_state(),
+            rtol=1e-5,
+            atol=1e-5 * SCALES,
+            dense=False,
+            vectorized=False,
+            jac_sparsity=JAC_SPARSITY,
+        )
+        y = r.y[-1]
+        finals.append(y[INDEX["p_a"]] * base.area_a - y[INDEX["p_b"]] * base.area_b)
+        steps += r.nsteps
     t_single = time.perf_counter() - start
-    finals = np.array([s.metrics["final_support_force"] for s in singles])
+    finals = np.array(finals)
     print(
         f"\n100 parameter sets (mu 0.3 to 0.45): one vectorised call {t_batch:.1f} s "
-        f"({batch.integrator['steps']} common steps), 100 single runs {t_single:.1f} s "
-        f"({sum(s.integrator['steps'] for s in singles)} steps in all): speed-up {t_single / t_batch:.1f}x; "
+        f"({batch.integrator['iterations']} iterations, at most {batch.integrator['steps']} steps a member), "
+        f"100 single runs {t_single:.1f} s ({steps} steps in all): speed-up {t_single / t_batch:.1f}x; "
         f"final forces agree within {np.max(np.abs(batch.final_support_force - finals)):.2f} N"
     )
     assert np.allclose(batch.final_support_force, finals, atol=0.002 * STEP)
