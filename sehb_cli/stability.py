@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from sehb_cli.errors import ValidityError
-from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, BrakeModel
+from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, STATES, BrakeModel
 from sehb_cli.model.parameters import BrakeParameters, from_spec
 from sehb_cli.ode.rosenbrock import RODAS4
 from sehb_cli.physics import brake, linear
@@ -292,9 +292,18 @@ def operating_state(params: BrakeParameters, point: OperatingPoint) -> np.ndarra
     return y
 
 
-def numerical_poles(spec: Spec, point: OperatingPoint, gain: float | None = None) -> np.ndarray:
+REDUCED_MODEL_HOLDS = ("p_b", "p_lp", "p_ring")
+"""States the reduced model of [PTMC07] Fig. 2 takes as constant: the unloaded supporting chamber,
+the low-pressure line and the actuator ring (the meter-out side)."""
+
+
+def numerical_poles(
+    spec: Spec, point: OperatingPoint, gain: float | None = None, hold: tuple[str, ...] = ()
+) -> np.ndarray:
     """Eigenvalues of the finite-difference Jacobian of the nonlinear model at ``point``: open loop
-    (valve held at y0) when ``gain`` is None, else closed with the P controller at that gain."""
+    (valve held at y0) when ``gain`` is None, else closed with the P controller at that gain.
+    ``hold`` names states kept at their operating values (their rows and columns removed), e.g.
+    :data:`REDUCED_MODEL_HOLDS` to compare like with like with the reduced model."""
     spec, _ = resolve(spec)
     params = from_spec(
         spec,
@@ -312,4 +321,5 @@ def numerical_poles(spec: Spec, point: OperatingPoint, gain: float | None = None
         model.rhs, 0.0, y, 1.0, rtol=1e-8, atol=1e-8 * SCALES, vectorized=False, jac_sparsity=JAC_SPARSITY
     )
     jac = solver._jacobian(0.0, y, model.rhs(0.0, y))
-    return np.linalg.eigvals(jac)
+    keep = [i for i, name in enumerate(STATES) if name not in hold]
+    return np.linalg.eigvals(jac[np.ix_(keep, keep)])
