@@ -245,6 +245,10 @@ def check(spec: Spec, gain: float | None = None) -> StabilityResult:
     worst_max = min(points, key=lambda p: p.gain_max)
     unstable = 1 if any(p.pole > 0 for p in points) else 0
     notices.append(
+        "K_max is an upper estimate: the nonlinear model's own Jacobian loses stability at lower gains "
+        "(down to about half of K_max at the points checked); confirm the worst case with sehb simulate"
+    )
+    notices.append(
         "reduced model of [PTMC07] Fig. 2 with the valve as a second-order system; the supporting "
         "cylinder, check valves and accumulators are taken as stiff (see the README)"
     )
