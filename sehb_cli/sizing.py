@@ -550,7 +550,8 @@ def size(spec: Spec) -> SizingResult:
     if not (model.in_validity(p_pad_min) and model.in_validity(p_pad_max)):
         notices.append(
             f"pad pressures {p_pad_min / 1e5:.2f} to {p_pad_max / 1e5:.2f} bar leave the friction model's "
-            f"validity range {fr.pressure_min / 1e5:g} to {fr.pressure_max / 1e5:g} bar (extrapolated)"
+            f"fitted range {fr.pressure_min / 1e5:g} to {fr.pressure_max / 1e5:g} bar (below it the cubic "
+            f"extrapolation, above it mu held at its {fr.pressure_max / 1e5:g} bar value)"
         )
 
     # checks
