@@ -248,7 +248,13 @@ def simulate(
     method: Annotated[
         str, typer.Option("--method", help="Integrator: rodas4 (stiff, default), dopri5, rk4.")
     ] = "rodas4",
-    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance of the integrator.")] = 1e-5,
+    rtol: Annotated[
+        float,
+        typer.Option(
+            "--rtol",
+            help="Relative tolerance of the integrator (absolute: rtol times each state's typical size).",
+        ),
+    ] = 1e-5,
     max_step: Annotated[
         str | None,
         typer.Option("--max-step", help="Largest step, e.g. '1 ms' (the step of rk4).", show_default=False),

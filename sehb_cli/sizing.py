@@ -199,15 +199,7 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
                 f"{spec.requirements.max_pressure / 1e5:g} bar",
             )
         )
-    if sup_rod is None:
-        sup_rod = iso3320.rod_for_bore(sup_bore)
-        choices.append(
-            Choice("support_cylinder.rod", sup_rod, "m", f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore")
-        )
-    if sup_rod >= sup_bore:
-        raise SpecError(
-            f"support_cylinder.rod: {sup_rod * 1e3:g} mm must be smaller than the bore {sup_bore * 1e3:g} mm"
-        )
+    sup_rod = _rod("support_cylinder", sup_bore, sup_rod, choices)
 
     areas = _support_areas(sup_bore, sup_rod, sup.rod_ends)
     act_bore, act_rod = act.bore, act.rod
@@ -229,15 +221,7 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
         choices.append(
             Choice("actuator.bore", bore, "m", f"smallest ISO 3320 bore meeting Eq. 1 at mu_min = {mu_min:g}")
         )
-    if act_rod is None:
-        act_rod = iso3320.rod_for_bore(act_bore)
-        choices.append(
-            Choice("actuator.rod", act_rod, "m", f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore")
-        )
-    if act_rod >= act_bore:
-        raise SpecError(
-            f"actuator.rod: {act_rod * 1e3:g} mm must be smaller than the bore {act_bore * 1e3:g} mm"
-        )
+    act_rod = _rod("actuator", act_bore, act_rod, choices)
 
     resolved = spec.model_copy(
         update={
@@ -246,6 +230,18 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
         }
     )
     return resolved, tuple(choices)
+
+
+def _rod(section: str, bore: float, rod: float | None, choices: list[Choice]) -> float:
+    """The given rod, checked against the bore, or the ISO 3320 rod for it (recorded as a choice)."""
+    if rod is None:
+        rod = iso3320.rod_for_bore(bore)
+        choices.append(
+            Choice(f"{section}.rod", rod, "m", f"ISO 3320 rod nearest {iso3320.ROD_TO_BORE} x bore")
+        )
+    if rod >= bore:
+        raise SpecError(f"{section}.rod: {rod * 1e3:g} mm must be smaller than the bore {bore * 1e3:g} mm")
+    return rod
 
 
 def deceleration(spec: Spec) -> tuple[float, float]:

@@ -21,6 +21,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
+from sehb_cli.physics import brake
 from sehb_cli.units import parse_quantity
 
 
@@ -184,7 +185,7 @@ class Calliper(Section):
         if self.gear_ratio is not None:
             return self.gear_ratio
         assert self.support_lever is not None and self.friction_lever is not None
-        return self.support_lever / self.friction_lever
+        return brake.gear_ratio_from_levers(self.support_lever, self.friction_lever)
 
 
 class _Cylinder(Section):
@@ -293,7 +294,7 @@ class StiffnessSection(Section):
         if self.calliper_and_disc is not None:
             return self.calliper_and_disc
         assert self.calliper is not None and self.disc is not None
-        return 1.0 / (1.0 / self.calliper + 1.0 / self.disc)
+        return brake.series_stiffness(self.calliper, self.disc)
 
 
 class Valve(Section):
