@@ -16,7 +16,8 @@ from sehb_cli.errors import ExitCode, SehbError
 
 EXIT_CODES = """Exit codes: 0 every check passes; 1 a design check or requirement fails (the report
 says which and by how much); 2 bad input (unreadable file, TOML syntax error, invalid field, unit
-mismatch, bad option); 3 a simulation failed (diverged, step size underflow, non-finite state)."""
+mismatch, bad option); 3 a simulation failed (diverged, step size underflow, non-finite state); 4 an
+internal error (a bug; please report it)."""
 
 app = typer.Typer(
     name="sehb",
@@ -391,9 +392,17 @@ def design_document(result: Any, source: str) -> dict[str, Any]:
 
 
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point: every user error is handled in the commands; anything else is a
+    bug, reported in one line with exit code 4 (never a traceback)."""
     try:
-        app()
+        app(standalone_mode=True)
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
+    except SystemExit:
+        raise
+    except Exception as exc:  # noqa: BLE001 - the last line of defence
+        typer.echo(
+            f"error: internal error, please report it with the spec: {type(exc).__name__}: {exc}", err=True
+        )
+        sys.exit(int(ExitCode.INTERNAL_ERROR))

@@ -20,6 +20,8 @@ class ExitCode(IntEnum):
     """Unreadable file, TOML syntax error, validation error, unit mismatch, bad option."""
     INTEGRATION_FAILED = 3
     """A simulation could not be completed (diverged, step size underflow, non-finite state)."""
+    INTERNAL_ERROR = 4
+    """A bug in sehb: the one-line message says what failed; please report it with the spec."""
 
 
 class SehbError(Exception):

@@ -304,20 +304,27 @@ def render_stability(console: Console, result, source: str) -> None:
     table.add_column("worst case")
     ok_min, ok_max = result.margin_min >= 1, result.margin_max >= 1
     table.add_row(
-        "lower bound K_min (Eq. 18, full dp)",
+        "lower bound K_min",
         f"{result.gain_min:.3e}",
         Text(f"{result.margin_min:.2f}", style="green" if ok_min else "bold red"),
         _point_text(result.worst_min),
     )
     table.add_row(
-        "lower bound, Eq. 18 as printed", f"{result.gain_min_paper:.3e}", "", "(dp = F_Sup / A_Sup)"
-    )
-    table.add_row(
-        "upper bound K_max (valve dynamics)",
+        "upper bound K_max",
         f"{result.gain_max:.3e}",
         Text(f"{result.margin_max:.2f}", style="green" if ok_max else "bold red"),
         _point_text(result.worst_max),
     )
+    table.add_row("  K_min, Eq. 18 with the full dp", f"{result.gain_min_analytic:.3e}", "", "reduced model")
+    table.add_row("  K_min, Eq. 18 as printed", f"{result.gain_min_paper:.3e}", "", "dp = F_Sup / A_Sup")
+    table.add_row("  K_max, reduced model + valve", f"{result.gain_max_analytic:.3e}", "", "Routh-Hurwitz")
+    if not math.isnan(result.gain_max_numerical):
+        table.add_row(
+            "  K_min, nonlinear model", f"{result.gain_min_numerical:.3e}", "", "closed-loop Jacobian"
+        )
+        table.add_row(
+            "  K_max, nonlinear model", f"{result.gain_max_numerical:.3e}", "", "closed-loop Jacobian"
+        )
     table.add_row("configured gain K_R", f"{result.gain:.3e}", "", "")
     console.print(table)
     console.print(stability_map(result))
@@ -339,9 +346,11 @@ def render_stability(console: Console, result, source: str) -> None:
                 f"below K_min by {(1 - result.margin_min) * 100:.0f} % at {_point_text(result.worst_min)}"
             )
         if not ok_max:
-            reasons.append(
-                f"above K_max by {(1 / result.margin_max - 1) * 100:.0f} % at {_point_text(result.worst_max)}"
-            )
+            if result.gain_max <= 0:
+                reasons.append(f"no P gain is stable at {_point_text(result.worst_max)}")
+            else:
+                excess = (1 / result.margin_max - 1) * 100
+                reasons.append(f"above K_max by {excess:.0f} % at {_point_text(result.worst_max)}")
         if result.gain_min >= result.gain_max:
             reasons.append("the envelope leaves no stable P gain (K_min >= K_max)")
         console.print(

@@ -21,12 +21,15 @@ import numpy as np
 from sehb_cli.errors import ValidityError
 from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, STATES, BrakeModel
 from sehb_cli.model.parameters import BrakeParameters, from_spec
-from sehb_cli.ode.rosenbrock import RODAS4
+from sehb_cli.ode.batch import batch_jacobian
+from sehb_cli.ode.rosenbrock import RODAS4, column_groups
 from sehb_cli.physics import brake, linear
 from sehb_cli.physics import hydraulics as hy
+from sehb_cli.physics.xp import scalar
 from sehb_cli.sizing import friction_model, resolve, size
 from sehb_cli.spec import Spec
 
+_GROUPS = column_groups(JAC_SPARSITY)
 FORCE_FRACTIONS = (0.05, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 1.0)
 """Supporting-force levels as fractions of the design supporting force (first contact to maximum)."""
 OPENINGS = (0.02, 0.1, 0.25, 0.5, 0.75, 1.0)
@@ -58,12 +61,35 @@ class OperatingPoint:
     gain_max: float
     closed_loop_max_real: float
     stable: bool
+    gain_min_numerical: float = math.nan
+    gain_max_numerical: float = math.nan
+
+    @property
+    def gain_min_binding(self) -> float:
+        """The stricter lower bound: analytic, or the nonlinear model's where computed."""
+        return (
+            self.gain_min
+            if math.isnan(self.gain_min_numerical)
+            else max(self.gain_min, self.gain_min_numerical)
+        )
+
+    @property
+    def gain_max_binding(self) -> float:
+        """The stricter upper bound: analytic, or the nonlinear model's where computed."""
+        return (
+            self.gain_max
+            if math.isnan(self.gain_max_numerical)
+            else min(self.gain_max, self.gain_max_numerical)
+        )
 
     def margin(self, gain: float) -> float:
-        """Smaller of K / K_min and K_max / K (>= 1 inside the interval)."""
-        low = gain / self.gain_min if self.gain_min > 0 else math.inf
-        high = self.gain_max / gain if gain > 0 else math.inf
+        """Smaller of K / K_min and K_max / K over the binding bounds (>= 1 inside the interval)."""
+        low = gain / self.gain_min_binding if self.gain_min_binding > 0 else math.inf
+        high = self.gain_max_binding / gain if gain > 0 else math.inf
         return min(low, high)
+
+    def stable_at(self, gain: float) -> bool:
+        return self.gain_min_binding < gain < self.gain_max_binding
 
 
 @dataclass
@@ -82,10 +108,14 @@ class StabilityResult:
     sides: tuple[str, ...]
     open_loop_unstable_poles: int
     notices: list[str]
+    gain_min_analytic: float = math.nan
+    gain_max_analytic: float = math.nan
+    gain_min_numerical: float = math.nan
+    gain_max_numerical: float = math.nan
 
     @property
     def stable(self) -> bool:
-        return all(p.stable for p in self.points)
+        return all(p.stable_at(self.gain) for p in self.points)
 
     @property
     def margin_min(self) -> float:
@@ -105,6 +135,10 @@ class StabilityResult:
             "gain_min": self.gain_min,
             "gain_min_paper": self.gain_min_paper,
             "gain_max": self.gain_max,
+            "gain_min_analytic": self.gain_min_analytic,
+            "gain_max_analytic": self.gain_max_analytic,
+            "gain_min_numerical": self.gain_min_numerical,
+            "gain_max_numerical": self.gain_max_numerical,
             "margin_min": self.margin_min,
             "margin_max": self.margin_max,
             "worst_case": {
@@ -211,8 +245,12 @@ def analyse_point(
     )
 
 
-def check(spec: Spec, gain: float | None = None) -> StabilityResult:
-    """The stable gain interval [K_min, K_max] over the whole operating envelope."""
+def check(spec: Spec, gain: float | None = None, numerical: bool = True) -> StabilityResult:
+    """The stable gain interval [K_min, K_max] over the whole operating envelope.
+
+    At every point the bounds are the analytic ones (reduced model, valve dynamics) and, with
+    ``numerical``, those of the nonlinear model's closed-loop Jacobian (:func:`numerical_bounds`);
+    the interval reported and judged is the stricter of the two at each point."""
     spec, _ = resolve(spec)
     k = spec.controller.gain if gain is None else gain
     if not (k > 0 and math.isfinite(k)):
@@ -232,8 +270,11 @@ def check(spec: Spec, gain: float | None = None) -> StabilityResult:
                     point = analyse_point(params, side, float(mu), float(force), opening, k)
                     if point is None:
                         skipped += 1
-                    else:
-                        points.append(point)
+                        continue
+                    if numerical and opening < 1.0:  # a saturated valve has no closed-loop linearisation
+                        k_lo, k_hi = numerical_bounds(spec, point)
+                        point = dataclasses.replace(point, gain_min_numerical=k_lo, gain_max_numerical=k_hi)
+                    points.append(point)
     if not points:
         raise ValidityError("no operating point of the envelope self-energises; check the sizing first")
     if skipped:
@@ -241,22 +282,29 @@ def check(spec: Spec, gain: float | None = None) -> StabilityResult:
             f"{skipped} operating points left out: the supporting pressure does not exceed the "
             "actuator pressure there (no self-energisation)"
         )
-    worst_min = max(points, key=lambda p: p.gain_min)
-    worst_max = min(points, key=lambda p: p.gain_max)
+    worst_min = max(points, key=lambda p: p.gain_min_binding)
+    worst_max = min(points, key=lambda p: p.gain_max_binding)
     unstable = 1 if any(p.pole > 0 for p in points) else 0
-    notices.append(
-        "K_max is an upper estimate: the nonlinear model's own Jacobian loses stability at lower gains "
-        "(down to about half of K_max at the points checked); confirm the worst case with sehb simulate"
-    )
+    if numerical:
+        ratio = [p.gain_max_numerical / p.gain_max for p in points if p.gain_max > 0 and p.opening < 1.0]
+        notices.append(
+            f"the nonlinear model's closed-loop Jacobian puts K_max at {min(ratio):.2f} to {max(ratio):.2f} "
+            "of the reduced model's (openings below 1); the interval uses the stricter bound at each point"
+        )
+    else:
+        notices.append(
+            "analytic bounds only: K_max of the reduced model is an upper estimate (the nonlinear model's "
+            "Jacobian loses stability at lower gains)"
+        )
     notices.append(
         "reduced model of [PTMC07] Fig. 2 with the valve as a second-order system; the supporting "
         "cylinder, check valves and accumulators are taken as stiff (see the README)"
     )
     return StabilityResult(
         k,
-        worst_min.gain_min,
+        worst_min.gain_min_binding,
         max(p.gain_min_paper for p in points),
-        worst_max.gain_max,
+        worst_max.gain_max_binding,
         worst_min,
         worst_max,
         points,
@@ -265,27 +313,51 @@ def check(spec: Spec, gain: float | None = None) -> StabilityResult:
         sides,
         unstable,
         notices,
+        gain_min_analytic=max(p.gain_min for p in points),
+        gain_max_analytic=min(p.gain_max for p in points),
+        gain_min_numerical=max((p.gain_min_numerical for p in points), default=math.nan)
+        if numerical
+        else math.nan,
+        gain_max_numerical=min((p.gain_max_numerical for p in points), default=math.nan)
+        if numerical
+        else math.nan,
     )
 
 
 # --- numerical linearisation of the nonlinear model ----------------------------------------------
 
 
+def _check_drop(params: BrakeParameters, flow: float) -> float:
+    """Pressure drop at which a check valve passes ``flow`` (bisection on its smooth law)."""
+    p = params
+    lo, hi = p.check_cracking, p.check_cracking + p.check_opening + (flow / p.check_conductance) ** 2 + 1.0
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        q = hy.check_valve_flow(
+            mid, p.check_conductance, p.check_cracking, p.check_opening, p.valve_transition, xp=scalar
+        )
+        lo, hi = (mid, hi) if q < flow else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
 def operating_state(params: BrakeParameters, point: OperatingPoint) -> np.ndarray:
-    """A state of the nonlinear model at the operating point: valve at y0, oil flowing from the loaded
-    supporting chamber through the open check valve and the valve into the actuator, pistons sliding."""
+    """A steady-flow state of the nonlinear model at the operating point: the valve at y0 passes
+    Q = B y0 sqrt(dp) from the high-pressure line into the piston face; the loaded supporting chamber
+    delivers the same Q through its check valve (the piston sliding at Q / A_A), chamber B refills
+    from the low-pressure line at the rate it grows, the ring drains Q A_ring / A_bore through the
+    meter-out edge. Every pressure is then constant but for the slow low-pressure line, so the
+    Jacobian describes the dynamics about this point and not a transient."""
     p = params
     q = p.valve_conductance * point.opening * math.sqrt(point.pressure_difference)
+    v_s = q / p.area_a
     y = np.zeros(12)
-    # the supporting piston is out of its centre while braking (the oil for the actuator and the
-    # accumulator has left chamber A): at x = 0 the smoothed preload would lock it (1.3e7 N/m)
+    # out of the centre while braking: at x = 0 the smoothed preload would lock the piston (1.3e7 N/m)
     y[INDEX["x_support"]] = OPERATING_TRAVEL * p.stroke_a
-    y[INDEX["v_support"]] = q / p.area_a
+    y[INDEX["v_support"]] = v_s
     y[INDEX["p_hp"]] = point.support_pressure
-    y[INDEX["p_a"]] = (
-        point.support_pressure + p.check_cracking + p.check_opening + (q / p.check_conductance) ** 2
-    )
-    y[INDEX["p_b"]] = y[INDEX["p_lp"]] = p.lp_initial
+    y[INDEX["p_a"]] = point.support_pressure + _check_drop(p, q)
+    y[INDEX["p_lp"]] = p.lp_initial
+    y[INDEX["p_b"]] = p.lp_initial - _check_drop(p, p.area_b * v_s)
     y[INDEX["spool"]] = point.opening
     y[INDEX["x_actuator"]] = p.clearance + point.force * p.gear_ratio / (2 * point.mu) / p.total_stiffness
     y[INDEX["v_actuator"]] = q / p.actuator_area_bore
@@ -327,3 +399,53 @@ def numerical_poles(
     jac = solver._jacobian(0.0, y, model.rhs(0.0, y))
     keep = [i for i, name in enumerate(STATES) if name not in hold]
     return np.linalg.eigvals(jac[np.ix_(keep, keep)])
+
+
+GAIN_GRID = 32
+"""Gains per operating point in the first, log-spaced pass of :func:`numerical_bounds`."""
+GAIN_REFINE = 16
+"""Gains in each refining pass around an edge of the stable range."""
+
+
+def _closed_loop_stable(spec: Spec, point: OperatingPoint, gains: np.ndarray) -> np.ndarray:
+    """For each gain, whether the nonlinear model's closed-loop Jacobian at ``point`` is stable
+    (every eigenvalue but the neutral ones, |lambda| < 1e-3 1/s, in the left half-plane)."""
+    base = from_spec(spec, reference=point.force, direction=point.side, mu=point.mu)
+    params = base.stack(gain=gains, reference=point.force + point.opening / gains)
+    model = BrakeModel(params)
+    y = np.tile(operating_state(base, point), (len(gains), 1))
+    jac, _ = batch_jacobian(model.rhs, y, SCALES, _GROUPS, JAC_SPARSITY)
+    eig = np.linalg.eigvals(jac)
+    unstable = (eig.real > 0) & (np.abs(eig) > 1e-3)
+    return ~unstable.any(axis=1)
+
+
+def numerical_bounds(spec: Spec, point: OperatingPoint) -> tuple[float, float]:
+    """The stable P-gain range at ``point`` from the nonlinear model's closed-loop Jacobian, [1/N].
+
+    A log grid of gains, all in one vectorised Jacobian call, locates the stable range; each edge
+    is refined by a second and a third grid (about 0.5 % resolution). Returns (nan, 0) when no gain
+    of the grid is stable."""
+    top = 3.0 * max(point.gain_max, 1e-6)
+    bottom = min(0.1 * point.gain_min, 1e-3 * top) if point.gain_min > 0 else 1e-4 * top
+    gains = np.geomspace(bottom, top, GAIN_GRID)
+    stable = _closed_loop_stable(spec, point, gains)
+    if not stable.any():
+        return math.nan, 0.0
+    first = int(np.argmax(stable))
+    last = first + int(np.argmin(stable[first:])) - 1 if not stable[first:].all() else len(gains) - 1
+
+    def refine(lo: float, hi: float, rising: bool) -> float:
+        for _ in range(2):
+            grid = np.geomspace(lo, hi, GAIN_REFINE)
+            ok = _closed_loop_stable(spec, point, grid)
+            i = int(np.argmax(ok)) if rising else len(grid) - 1 - int(np.argmax(ok[::-1]))
+            if rising:
+                lo, hi = grid[max(i - 1, 0)], grid[i]
+            else:
+                lo, hi = grid[i], grid[min(i + 1, len(grid) - 1)]
+        return float(np.sqrt(lo * hi))
+
+    k_lo = refine(gains[first - 1], gains[first], True) if first > 0 else 0.0
+    k_hi = refine(gains[last], gains[last + 1], False) if last < len(gains) - 1 else math.inf
+    return k_lo, k_hi

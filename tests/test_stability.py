@@ -75,14 +75,36 @@ def test_routh_bound_matches_the_eigenvalues(pole, b, g, omega, zeta):
     assert np.max(linear.closed_loop_poles(pole, b, g, k_min * 0.99, omega, zeta).real) > 0
 
 
+@pytest.fixture(scope="module")
+def service():
+    """The prototype with constant friction: the envelope's mu is the sizing's 0.30 to 0.45."""
+    from sehb_cli.io import parse_toml, prototype_text, validate
+
+    text = prototype_text().replace('model = "state-dependent"', 'model = "constant"')
+    return validate(parse_toml(text, "service"), "service")
+
+
 def test_prototype_gain_is_above_the_upper_bound(envelope):
     """Finding: with the 30 Hz valve the paper's 0.9e-3 /N exceeds K_max where the state-dependent
-    mu is high (low sliding speed); within mu_min..mu_max it is stable everywhere."""
+    mu is high (low sliding speed); for mu up to 0.41 it is stable at every force and opening."""
     assert not envelope.stable
     assert envelope.gain_max < 0.9e-3 < 2 * envelope.gain_max
     assert envelope.worst_max.mu > 0.45
-    service = [p for p in envelope.points if p.mu <= 0.45]
-    assert all(p.gain_min < 0.9e-3 < p.gain_max for p in service)
+    assert all(p.stable_at(0.9e-3) for p in envelope.points if p.mu <= 0.41)
+
+
+@pytest.fixture(scope="module")
+def service_check(service):
+    return check(service)
+
+
+def test_service_envelope_interval(service_check):
+    """Over the sizing's friction range the interval exists and the paper's gain is just above it
+    (regression values: [0.55e-3, 0.85e-3] /N, worst at mu = 0.45)."""
+    r = service_check
+    assert r.mu_range == (0.3, 0.45)
+    assert 0.5e-3 < r.gain_min < r.gain_max < 0.9e-3
+    assert r.worst_max.mu == pytest.approx(0.45)
 
 
 def test_numerical_jacobian_agrees_with_the_analytic_pole(envelope):
@@ -118,10 +140,13 @@ def test_reduced_model_equals_the_nonlinear_jacobian_with_its_holds(envelope):
         assert np.min(np.abs(real / point.pole - 1)) < 0.02
 
 
-def test_gain_inside_the_interval_settles(envelope):
-    gain = 0.5 * (envelope.gain_min + envelope.gain_max)
-    assert check(SPEC, gain).stable
-    assert step_response(SPEC, StepOptions(step=5000.0, gain=gain)).metrics["settled"]
+def test_gain_inside_the_interval_settles(service, service_check):
+    """Nonlinear: a gain inside the service interval settles at the worst friction coefficient."""
+    r = service_check
+    gain = 0.5 * (r.gain_min + r.gain_max)
+    assert check(service, gain).stable
+    response = step_response(service, StepOptions(step=5000.0, gain=gain, mu=0.45, friction="constant"))
+    assert response.metrics["settled"] and response.metrics["final_deviation"] < 0.01
 
 
 def test_gain_above_the_upper_bound_oscillates(envelope):
@@ -167,12 +192,16 @@ def test_point_without_self_energisation_is_left_out():
     assert analyse_point(params, "forward", 0.05, 3000.0, 0.5, 0.9e-3) is None  # mu far below 0.137
 
 
-def test_cli_exit_codes_and_json(sehb, envelope):
+def test_cli_exit_codes_and_json(sehb, service_check, write):
     run = sehb("check-stability")
     assert run.code == 1 and "above K_max" in run.out and "margin of K_R" in run.out
-    inside = 0.5 * (envelope.gain_min + envelope.gain_max)
-    assert sehb("check-stability", "--gain", f"{inside:.6e} 1/N").code == 0
-    low = sehb("check-stability", "--gain", f"{0.5 * envelope.gain_min:.6e} 1/N")
+    from sehb_cli.io import prototype_text
+
+    path = write(prototype_text().replace('model = "state-dependent"', 'model = "constant"'))
+    r = service_check
+    inside = 0.5 * (r.gain_min + r.gain_max)
+    assert sehb("check-stability", path, "--gain", f"{inside:.6e} 1/N").code == 0
+    low = sehb("check-stability", path, "--gain", f"{0.5 * r.gain_min:.6e} 1/N")
     assert low.code == 1 and "below K_min" in low.out
     doc = json.loads(sehb("check-stability", "--json").out)
     assert set(doc) >= {

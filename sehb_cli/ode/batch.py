@@ -20,6 +20,38 @@ import numpy as np
 from sehb_cli.ode.rosenbrock import RODAS4, _combine, column_groups
 
 
+def batch_jacobian(
+    fun: Callable[[float, np.ndarray], np.ndarray],
+    y: np.ndarray,
+    scale: np.ndarray,
+    groups: list[list[int]],
+    structure: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Forward-difference Jacobians of ``m`` members (``y`` of shape (m, n)) in one call of ``fun``.
+
+    Columns in one of ``groups`` (structurally orthogonal under ``structure``) are perturbed
+    together; the last row of each member's stack is its base point, so the rounding of ``fun``
+    cancels in the differences. Returns (J of shape (m, n, n), f(y) of shape (m, n)).
+    """
+    m, n = y.shape
+    rows = len(groups) + 1
+    pert = np.zeros((rows, n))
+    for g, cols in enumerate(groups):
+        pert[g, cols] = 1.0
+    delta = np.sqrt(np.finfo(float).eps) * np.maximum(np.abs(y), scale)
+    delta = (y + delta) - y
+    stack = (y[:, None, :] + pert[None] * delta[:, None, :]).reshape(m * rows, n)
+    fs = np.asarray(fun(0.0, stack), dtype=float).reshape(m, rows, n)
+    base = fs[:, -1]
+    diff = fs[:, :-1] - base[:, None, :]
+    jac = np.zeros((m, n, n))
+    for g, cols in enumerate(groups):
+        for j in cols:
+            rows_j = structure[:, j]
+            jac[:, rows_j, j] = diff[:, g, rows_j] / delta[:, j, None]
+    return jac, base
+
+
 @dataclass
 class BatchResult:
     """Final states and, on the requested grid, the trajectories of every member."""
@@ -76,20 +108,16 @@ def solve_batch(
     out[grid <= t0] = y
     nfev = 0
 
-    def f(states: np.ndarray) -> np.ndarray:
+    def f(t: float, states: np.ndarray) -> np.ndarray:
         nonlocal nfev
         nfev += 1
-        return np.asarray(fun(0.0, states), dtype=float)
+        return np.asarray(fun(t, states), dtype=float)
 
     meth = RODAS4
     gamma, q = meth.gamma, 1.0 / (meth.error_estimator_order + 1)
     t = np.full(m, t0)
     structure = np.ones((n, n), bool) if jac_sparsity is None else np.asarray(jac_sparsity, bool)
     groups = [[j] for j in range(n)] if jac_sparsity is None else column_groups(structure)
-    rows = len(groups) + 1
-    pert = np.zeros((rows, n))
-    for g, cols in enumerate(groups):
-        pert[g, cols] = 1.0
     h = np.full(m, first_step if first_step is not None else 1e-6 * max(t1 - t0, 1e-300))
     err_old = np.full(m, np.nan)
     h_old = np.full(m, np.nan)
@@ -106,19 +134,8 @@ def solve_batch(
             break
         iterations += 1
         hh = np.where(active, np.minimum(h, t1 - t), 0.0)
-        # Jacobians by forward differences, all members in one call (one row per column group, and
-        # the base row, which is f(y) itself: the stage-1 value comes with it)
-        delta = np.sqrt(np.finfo(float).eps) * np.maximum(np.abs(y), atol_v / rtol)
-        delta = (y + delta) - y
-        stack = (y[:, None, :] + pert[None] * delta[:, None, :]).reshape(m * rows, n)
-        fs = f(stack).reshape(m, rows, n)
-        fy = fs[:, -1]
-        diff = fs[:, :-1] - fy[:, None, :]  # (m, groups, n)
-        jac = np.zeros((m, n, n))
-        for g, cols in enumerate(groups):
-            for j in cols:
-                rows_j = structure[:, j]
-                jac[:, rows_j, j] = diff[:, g, rows_j] / delta[:, j, None]
+        # Jacobians by forward differences, all members in one call; its base row is f(y) itself
+        jac, fy = batch_jacobian(f, y, atol_v / rtol, groups, structure)
         safe_h = np.where(hh > 0, hh, 1.0)
         inverse = np.linalg.inv(eye[None] / (safe_h[:, None, None] * gamma) - jac)
         k = np.empty((6, m, n))
@@ -127,7 +144,7 @@ def solve_batch(
                 rhs = fy.copy()
             else:
                 yi = y + _combine(meth.a[i, :i], k[:i])
-                rhs = f(yi) + _combine(meth.C[i, :i], k[:i]) / safe_h[:, None]
+                rhs = f(0.0, yi) + _combine(meth.C[i, :i], k[:i]) / safe_h[:, None]
             k[i] = np.einsum("mij,mj->mi", inverse, rhs)
         y_new = y + _combine(meth.m, k)
         scale = atol_v + rtol * np.maximum(np.abs(y), np.abs(y_new))
