@@ -417,7 +417,7 @@ def _closed_loop_stable(spec: Spec, point: OperatingPoint, gains: np.ndarray) ->
     jac, _ = batch_jacobian(model.rhs, y, SCALES, _GROUPS, JAC_SPARSITY)
     eig = np.linalg.eigvals(jac)
     unstable = (eig.real > 0) & (np.abs(eig) > 1e-3)
-    return ~unstable.any(axis=1)
+    return np.asarray(~unstable.any(axis=1))
 
 
 def numerical_bounds(spec: Spec, point: OperatingPoint) -> tuple[float, float]:
