@@ -154,10 +154,15 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def write_toml(path: Path, data: dict[str, Any], *, force: bool = False, header: str = "") -> None:
-    """Write ``data`` as TOML; refuses to overwrite an existing file unless ``force``."""
+def refuse_overwrite(path: Path, force: bool) -> None:
+    """Raise a SpecError when ``path`` exists and ``force`` is not given (nothing is overwritten unasked)."""
     if path.exists() and not force:
         raise SpecError(f"{path}: exists; not overwritten (use --force to replace it)")
+
+
+def write_toml(path: Path, data: dict[str, Any], *, force: bool = False, header: str = "") -> None:
+    """Write ``data`` as TOML; refuses to overwrite an existing file unless ``force``."""
+    refuse_overwrite(path, force)
     text = tomli_w.dumps(_drop_none(data))
     try:
         path.write_text(header + text, encoding="utf-8")
@@ -178,8 +183,7 @@ def write_csv(path: Path, columns: dict[str, Any], units: dict[str, str], *, for
     """Write equal-length columns as CSV with a header ``name [unit]``; refuses to overwrite."""
     import numpy as np
 
-    if path.exists() and not force:
-        raise SpecError(f"{path}: exists; not overwritten (use --force to replace it)")
+    refuse_overwrite(path, force)
     names = list(columns)
     data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
     header = ",".join(f"{n} [{units.get(n, '1')}]" for n in names)

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from sehb_cli.errors import SpecError
+from sehb_cli.io import refuse_overwrite
 
 
 def _pyplot() -> Any:
@@ -21,8 +22,7 @@ def _pyplot() -> Any:
 
 def step_response_figure(response: Any, path: Path, *, force: bool = False, title: str = "") -> None:
     """Forces, pressures and valve opening of a step response, as in [PTMC07] Fig. 10."""
-    if path.exists() and not force:
-        raise SpecError(f"{path}: exists; not overwritten (use --force to replace it)")
+    refuse_overwrite(path, force)
     plt = _pyplot()
     t = response.t * 1e3
     s, y = response.signals, response.states

@@ -350,13 +350,13 @@ def render_stability(console: Console, result, source: str) -> None:
                 reasons.append(f"no P gain is stable at {_point_text(result.worst_max)}")
             else:
                 excess = (1 / result.margin_max - 1) * 100
-                reasons.append(f"above K_max by {excess:.0f} % at {_point_text(result.worst_max)}")
+                reasons.append(
+                    f"the gain is above K_max by {excess:.0f} % at {_point_text(result.worst_max)}"
+                )
         if result.gain_min >= result.gain_max:
             reasons.append("the envelope leaves no stable P gain (K_min >= K_max)")
         console.print(
-            Text(
-                f"UNSTABLE somewhere: K_R = {result.gain:.3g} 1/N is " + "; ".join(reasons), style="bold red"
-            )
+            Text(f"UNSTABLE somewhere (K_R = {result.gain:.3g} 1/N): " + "; ".join(reasons), style="bold red")
         )
 
 

@@ -1,0 +1,46 @@
+"""The shipped examples and configs stay valid and give what their comments say."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sehb_cli.io import load_spec
+from sehb_cli.simulate import StepOptions, step_response, step_response_batch
+from sehb_cli.sizing import size
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted((ROOT / "examples").glob("*.toml")) + sorted((ROOT / "configs").glob("*.toml")),
+    ids=lambda p: p.name,
+)
+def test_spec_sizes_and_passes(path):
+    result = size(load_spec(path).spec)
+    assert result.passed, [c.name for c in result.failed]
+
+
+def test_light_rail_example_chooses_its_cylinders():
+    result = size(load_spec(ROOT / "examples" / "light-rail-chosen-cylinders.toml").spec)
+    assert {c.field for c in result.choices} == {
+        "support_cylinder.bore",
+        "support_cylinder.rod",
+        "actuator.bore",
+        "actuator.rod",
+    }
+    assert result.value("support_pressure_max") <= 100e5
+
+
+def test_batch_engine_matches_single_runs():
+    """step_response_batch: each member as accurate as its own run (short run, three members)."""
+    spec = load_spec().spec
+    mus = np.array([0.3, 0.37, 0.45])
+    options = StepOptions(step=5000.0, friction="constant", t_end=0.25)
+    batch = step_response_batch(spec, options, mu=mus)
+    for i, mu in enumerate(mus):
+        single = step_response(spec, StepOptions(step=5000.0, friction="constant", mu=float(mu), t_end=0.25))
+        assert batch.final_support_force[i] == pytest.approx(single.metrics["final_support_force"], abs=5.0)
