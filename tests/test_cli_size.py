@@ -158,3 +158,17 @@ def test_console_script_is_installed():
     proc = subprocess.run(["sehb", "--version"], capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout.startswith("sehb ")
     assert sys.executable  # the script and the test run share the interpreter's environment
+
+
+@pytest.mark.parametrize(
+    ("mutate", "fragment"),
+    [
+        (lambda t: t.replace("[disc]", "[disk]"), "[disk]: unknown section (did you mean 'disc'?)"),
+        (lambda t: t.replace('diameter_worn = "770 mm"', 'diameter_worn = "990 mm"'), "wheel: diameter_worn"),
+        (lambda t: t + '[calliper]\nsupport_lever = "0.4 m"\n', "calliper: give gear_ratio, or both"),
+        (lambda t: t + "[support_cylinder]\n", "requirements.max_pressure is not given"),
+    ],
+)
+def test_more_bad_specs_through_the_cli(sehb, write, mutate, fragment):
+    run = sehb("size", write(mutate(minimal_spec())))
+    assert run.code == ExitCode.BAD_INPUT and fragment in run.err and "Traceback" not in run.err

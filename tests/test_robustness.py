@@ -16,10 +16,12 @@ FIELDS = [(section, key) for section, table in PROTOTYPE.items() for key in tabl
 
 values = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
-    st.integers(min_value=-10**6, max_value=10**6),
+    st.integers(min_value=-(10**6), max_value=10**6),
     st.booleans(),
     st.text(max_size=12),
-    st.sampled_from(["0 mm", "-5 bar", "1e300 m", "3 kg", "nan m", "inf N", "2 l/min", "0.5", "100 %", "", "auto"]),
+    st.sampled_from(
+        ["0 mm", "-5 bar", "1e300 m", "3 kg", "nan m", "inf N", "2 l/min", "0.5", "100 %", "", "auto"]
+    ),
 )
 
 
