@@ -367,6 +367,103 @@ def check_stability(
     raise typer.Exit(int(ExitCode.OK if result.stable else ExitCode.CHECK_FAILED))
 
 
+def _check_one(path: str) -> Any:
+    """Gate one spec file (a module-level function, so that worker processes can run it)."""
+    from sehb_cli import gate, io
+
+    try:
+        loaded = io.load_spec(Path(path))
+    except SehbError as error:
+        return gate.DesignResult(path, error=str(error), error_code=int(error.exit_code))
+    return gate.evaluate(loaded.spec, path)
+
+
+@app.command()
+def check(
+    paths: Annotated[
+        list[str], typer.Argument(help="Spec files, folders (their *.toml) or globs.", show_default=False)
+    ],
+    json_out: JsonOpt = False,
+    junit: Annotated[
+        Path | None,
+        typer.Option(
+            "--junit",
+            help="Write a JUnit XML report (one test case per design and requirement).",
+            show_default=False,
+        ),
+    ] = None,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Designs checked in parallel.")] = 1,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite the --junit file.")] = False,
+) -> None:
+    """Check every design against its requirements: sizing, self-energisation, stability, step responses.
+
+    Exit 0 when every design passes, 1 when any fails, 2 when any spec is invalid (the others are
+    still checked and reported).
+    """
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from sehb_cli import io, render
+
+    files = io.expand_paths(paths)
+    if not files:
+        raise _fail(SehbError("no spec files found in " + " ".join(paths)))
+    try:
+        if junit is not None:
+            io.refuse_overwrite(junit, force)
+    except SehbError as error:
+        raise _fail(error) from None
+    err = Console(stderr=True, highlight=False)
+    plain = not err.is_terminal or bool(os.environ.get("CI"))
+    results = []
+
+    def report(done: int, result: Any) -> None:
+        if plain:
+            state = "invalid" if result.invalid else ("pass" if result.passed else "FAIL")
+            err.print(f"[{done}/{len(files)}] {result.source}: {state} ({result.wall_time:.1f} s)")
+
+    if jobs > 1 and len(files) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for i, result in enumerate(pool.map(_check_one, files), 1):
+                results.append(result)
+                report(i, result)
+    elif plain:
+        for i, path in enumerate(files, 1):
+            results.append(_check_one(path))
+            report(i, results[-1])
+    else:
+        from rich.progress import Progress
+
+        with Progress(console=err, transient=True) as progress:
+            task = progress.add_task("checking designs", total=len(files))
+            for path in files:
+                progress.update(task, description=f"checking {path}")
+                results.append(_check_one(path))
+                progress.advance(task)
+    if junit is not None:
+        try:
+            junit.write_text(io.junit_xml(results), encoding="utf-8")
+        except OSError as exc:
+            raise _fail(SehbError(f"{junit}: cannot be written: {exc}")) from None
+    if json_out:
+        _print_json(
+            {
+                "designs": [r.to_dict() for r in results],
+                "passed": all(r.passed for r in results),
+                "summary": {
+                    "designs": len(results),
+                    "passed": sum(r.passed for r in results),
+                    "invalid": sum(r.invalid for r in results),
+                },
+            }
+        )
+    else:
+        render.render_gate(_stdout(), results)
+    if any(r.invalid for r in results):
+        raise typer.Exit(int(ExitCode.BAD_INPUT))
+    raise typer.Exit(int(ExitCode.OK if all(r.passed for r in results) else ExitCode.CHECK_FAILED))
+
+
 def design_document(result: Any, source: str) -> dict[str, Any]:
     """The resolved spec plus a [design] table of the derived quantities and checks (SI)."""
     from sehb_cli.sizing import spec_to_dict

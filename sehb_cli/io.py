@@ -191,3 +191,61 @@ def write_csv(path: Path, columns: dict[str, Any], units: dict[str, str], *, for
         np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9g")
     except OSError as exc:
         raise SpecError(f"{path}: cannot be written: {exc}") from None
+
+
+def expand_paths(paths: list[str]) -> list[str]:
+    """Files as given, folders as their ``*.toml`` (sorted), globs expanded; unmatched names kept
+    (they are reported as unreadable)."""
+    import glob
+
+    out: list[str] = []
+    for text in paths:
+        path = Path(text)
+        if path.is_dir():
+            out.extend(str(p) for p in sorted(path.glob("*.toml")))
+        elif any(ch in text for ch in "*?["):
+            out.extend(sorted(glob.glob(text)) or [text])
+        else:
+            out.append(text)
+    return out
+
+
+def junit_xml(results: list[Any]) -> str:
+    """A JUnit XML report: one test suite, one test case per design and requirement; a spec that
+    could not be checked is one test case with an error."""
+    import xml.etree.ElementTree as ET
+
+    cases = []
+    failures = errors = 0
+    for design in results:
+        if design.invalid:
+            errors += 1
+            case = ET.Element(
+                "testcase", classname=design.source, name="spec", time=f"{design.wall_time:.3f}"
+            )
+            ET.SubElement(case, "error", message=design.error or "").text = design.error
+            cases.append(case)
+            continue
+        for r in design.requirements:
+            case = ET.Element("testcase", classname=design.source, name=f"{r.group}: {r.name}", time="0")
+            if not r.passed:
+                failures += 1
+                unit = f" {r.unit}" if r.unit != "1" else ""
+                message = (
+                    f"{r.description}: {r.value:.6g} {r.relation} {r.limit:.6g}{unit} (margin {r.margin:.3f})"
+                )
+                ET.SubElement(case, "failure", message=message).text = message
+            cases.append(case)
+    suite = ET.Element(
+        "testsuite",
+        name="sehb check",
+        tests=str(len(cases)),
+        failures=str(failures),
+        errors=str(errors),
+        time=f"{sum(d.wall_time for d in results):.3f}",
+    )
+    suite.extend(cases)
+    root = ET.Element("testsuites")
+    root.append(suite)
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

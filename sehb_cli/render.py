@@ -381,3 +381,68 @@ def stability_map(result) -> Text:
             text.append(" ")
         text.append("\n")
     return text
+
+
+# --- check (design gate) -------------------------------------------------------------------------
+
+
+def _group_cell(design, group: str) -> Text:
+    items = [r for r in design.requirements if r.group == group]
+    if not items:
+        return Text("-", style="dim")
+    worst = min(items, key=lambda r: r.margin)
+    failed = [r for r in items if not r.passed]
+    label = f"{worst.margin:.2f}" if len(items) == 1 else f"{len(items) - len(failed)}/{len(items)}"
+    return Text(("pass " if not failed else "FAIL ") + label, style="green" if not failed else "bold red")
+
+
+def render_gate(console: Console, results) -> None:
+    """The report of ``sehb check``: one row per design, then the details of every failure."""
+    from sehb_cli.gate import GROUPS
+
+    table = Table(title="Design gate", title_justify="left", show_edge=False, pad_edge=False)
+    table.add_column("design", style="bold")
+    for group in GROUPS:
+        table.add_column(group, no_wrap=True)
+    table.add_column("result", no_wrap=True)
+    table.add_column("time", justify="right", no_wrap=True)
+    for design in results:
+        if design.invalid:
+            table.add_row(
+                design.source,
+                *(Text("-", style="dim") for _ in GROUPS),
+                Text("INVALID", style="bold red"),
+                f"{design.wall_time:.1f} s",
+            )
+            continue
+        verdict_text = Text("pass", style="green") if design.passed else Text("FAIL", style="bold red")
+        table.add_row(
+            design.source,
+            *(_group_cell(design, g) for g in GROUPS),
+            verdict_text,
+            f"{design.wall_time:.1f} s",
+        )
+    console.print(table)
+    console.print(
+        Text("cells: pass/FAIL with the margin of a single requirement, or passed/total", style="dim")
+    )
+    for design in results:
+        if design.invalid:
+            console.print(Text(f"{design.source}: invalid: ", style="bold red") + Text(design.error or ""))
+        for r in design.failed:
+            value, unit = engineering(r.value, r.unit, r.name)
+            limit, _ = engineering(r.limit, r.unit, r.name)
+            console.print(
+                Text(f"{design.source}: {r.group}: {r.name}: ", style="bold red")
+                + Text(
+                    f"{r.description}: {value} {r.relation} {limit}{' ' + unit if unit else ''} fails "
+                    f"(margin {r.margin:.2f})"
+                )
+            )
+    n = len(results)
+    passed = sum(d.passed for d in results)
+    invalid = sum(d.invalid for d in results)
+    style = "bold green" if passed == n else "bold red"
+    console.print(
+        Text(f"{passed} of {n} designs pass, {n - passed - invalid} fail, {invalid} invalid", style=style)
+    )

@@ -102,6 +102,20 @@ class Requirements(Section):
     max_steady_state_error: Ratio | None = Field(
         default=None, ge=0, description="Largest steady-state error as a fraction of the step [-]"
     )
+    min_self_energisation_margin: Ratio = Field(
+        default=1.0, gt=0, description="Least mu_min / mu_required on every loaded side (sehb check) [-]"
+    )
+    min_gain_margin: Ratio = Field(
+        default=1.0,
+        gt=0,
+        description="Least margin of the gain to the stable interval over the envelope, "
+        "min(K/K_min, K_max/K) (sehb check) [-]",
+    )
+    steps: list[Force] | None = Field(
+        default=None,
+        description="Supporting-force steps that sehb check simulates [N]; default: the design "
+        "supporting force",
+    )
 
 
 class Wheel(Section):

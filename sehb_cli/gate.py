@@ -1,0 +1,138 @@
+"""Design gate: every requirement of one design, from sizing, stability and step responses.
+
+``evaluate(spec)`` runs the sizing checks, the self-energisation margin, the stability of the
+configured gain over the envelope and the step response at each commanded force, and returns one
+:class:`Requirement` each. No I/O, no printing: the command layer loads the specs, runs designs in
+parallel and writes the reports.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from sehb_cli import simulate, sizing, stability
+from sehb_cli.errors import SehbError
+from sehb_cli.sizing import Check
+from sehb_cli.spec import Spec
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """One requirement of one design: ``value relation limit``; margin >= 1 passes (as a Check)."""
+
+    group: str
+    name: str
+    passed: bool
+    value: float
+    limit: float
+    margin: float
+    unit: str
+    relation: str
+    description: str
+
+    @classmethod
+    def from_check(cls, group: str, check: Check, prefix: str = "") -> Requirement:
+        return cls(
+            group,
+            prefix + check.name,
+            check.passed,
+            check.value,
+            check.limit,
+            check.margin,
+            check.unit,
+            check.relation,
+            check.description,
+        )
+
+
+@dataclass
+class DesignResult:
+    """The gate's verdict on one spec file; ``error`` is set when the spec could not be checked."""
+
+    source: str
+    requirements: list[Requirement] = field(default_factory=list)
+    error: str | None = None
+    error_code: int = 0
+    wall_time: float = 0.0
+
+    @property
+    def invalid(self) -> bool:
+        return self.error is not None
+
+    @property
+    def passed(self) -> bool:
+        return not self.invalid and all(r.passed for r in self.requirements)
+
+    @property
+    def failed(self) -> list[Requirement]:
+        return [r for r in self.requirements if not r.passed]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "source": self.source,
+            "passed": self.passed,
+            "invalid": self.invalid,
+            "error": self.error,
+            "wall_time": self.wall_time,
+            "requirements": [dataclasses.asdict(r) for r in self.requirements],
+        }
+
+
+GROUPS = ("sizing", "self-energisation", "stability", "step response")
+
+
+def evaluate(spec: Spec, source: str = "") -> DesignResult:
+    """Every requirement of one design (an error of a later stage is recorded, not raised)."""
+    start = time.perf_counter()
+    result = DesignResult(source)
+    req = spec.requirements
+    try:
+        sized = sizing.size(spec)
+        result.requirements += [Requirement.from_check("sizing", c) for c in sized.checks]
+        se_checks = [c for c in sized.checks if c.name.startswith("self_energisation")]
+        se_margin = min(c.margin for c in se_checks)
+        result.requirements.append(
+            Requirement.from_check(
+                "self-energisation",
+                Check.of(
+                    "self_energisation_margin",
+                    se_margin,
+                    ">=",
+                    req.min_self_energisation_margin,
+                    "1",
+                    "Self-energisation margin mu_min / mu_required",
+                    "Eq. 1",
+                ),
+            )
+        )
+        stab = stability.check(spec)
+        gain_margin = min(stab.margin_min, stab.margin_max)
+        result.requirements.append(
+            Requirement.from_check(
+                "stability",
+                Check.of(
+                    "gain_margin",
+                    gain_margin if math.isfinite(gain_margin) else 1e12,
+                    ">=",
+                    req.min_gain_margin,
+                    "1",
+                    "Gain margin over the envelope, min(K/K_min, K_max/K)",
+                    "check-stability",
+                ),
+            )
+        )
+        steps = req.steps if req.steps else [sized.value("support_force")]
+        for force in steps:
+            response = simulate.step_response(spec, simulate.StepOptions(step=force))
+            prefix = f"step_{force:.0f}N."
+            result.requirements += [
+                Requirement.from_check("step response", c, prefix) for c in response.checks
+            ]
+    except SehbError as error:
+        result.error, result.error_code = str(error), int(error.exit_code)
+    result.wall_time = time.perf_counter() - start
+    return result
