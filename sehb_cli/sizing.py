@@ -11,7 +11,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from sehb_cli.errors import SpecError
+from sehb_cli.errors import SpecError, ValidityError
 from sehb_cli.physics import brake, iso3320
 from sehb_cli.physics.friction import FrictionModel
 from sehb_cli.spec import Spec
@@ -529,7 +529,15 @@ def size(spec: Spec) -> SizingResult:
 
     # the state-dependent friction model over the pad pressures and speeds of the design
     model = friction_model(spec)
-    corners = [model.mu(p, v) for p in (p_pad_min, p_pad_max) for v in (v_slide, v_slide_worn)]
+    try:
+        corners = [model.mu(p, v) for p in (p_pad_min, p_pad_max) for v in (v_slide, v_slide_worn)]
+    except (OverflowError, ValueError, ZeroDivisionError):
+        corners = [math.nan]
+    if not all(math.isfinite(c) and c > 0 for c in corners):
+        raise ValidityError(
+            "[friction]: the state-dependent model gives no finite friction coefficient at the design's pad "
+            "pressures and sliding speeds; check intercept_coefficient, exponent_coefficient, exponent_power"
+        )
     mu_model = q(
         "friction_model_mu_min",
         min(corners),

@@ -148,9 +148,18 @@ class Friction(Section):
     model: Literal["constant", "state-dependent"] = Field(
         description="Friction model for the dynamic commands: 'constant' (mu_min) or 'state-dependent'"
     )
-    intercept_coefficient: float = Field(description="c_a in log10 a = c_a p/p0, Eq. 16 (reconstructed) [-]")
-    exponent_coefficient: float = Field(description="c_b in b = c_b (p/p0)^e_b, Eq. 16 [-]")
-    exponent_power: float = Field(description="e_b in b = c_b (p/p0)^e_b, Eq. 16 [-]")
+    intercept_coefficient: float = Field(
+        ge=-5,
+        le=5,
+        allow_inf_nan=False,
+        description="c_a in log10 a = c_a p/p0, Eq. 16 (reconstructed), within -5 to 5 [-]",
+    )
+    exponent_coefficient: float = Field(
+        ge=-5, le=5, allow_inf_nan=False, description="c_b in b = c_b (p/p0)^e_b, Eq. 16, within -5 to 5 [-]"
+    )
+    exponent_power: float = Field(
+        ge=-5, le=5, allow_inf_nan=False, description="e_b in b = c_b (p/p0)^e_b, Eq. 16, within -5 to 5 [-]"
+    )
     reference_pressure: Pressure = Field(gt=0, description="Reference pad pressure p0 [Pa]")
     reference_speed: Speed = Field(gt=0, description="Reference sliding speed v0 [m/s]")
     pressure_min: Pressure = Field(gt=0, description="Lower end of the fit's validity range [Pa]")
