@@ -401,7 +401,7 @@ def render_gate(console: Console, results) -> None:
     from sehb_cli.gate import GROUPS
 
     table = Table(title="Design gate", title_justify="left", show_edge=False, pad_edge=False)
-    table.add_column("design", style="bold")
+    table.add_column("design", style="bold", overflow="fold", min_width=12)
     for group in GROUPS:
         table.add_column(group, no_wrap=True)
     table.add_column("result", no_wrap=True)
