@@ -12,7 +12,10 @@ import typer
 from rich.console import Console
 
 from sehb_cli import __version__
-from sehb_cli.errors import ExitCode, SehbError
+from sehb_cli.errors import ExitCode, SehbError, UnitError
+
+# The engine modules (numpy, scipy, pydantic, pint behind them) are imported inside the commands,
+# so that `sehb --help` and option errors answer at once.
 
 EXIT_CODES = """Exit codes: 0 every check passes; 1 a design check or requirement fails (the report
 says which and by how much); 2 bad input (unreadable file, TOML syntax error, invalid field, unit
@@ -132,7 +135,6 @@ def size(
 
 def _quantity_option(text: str | None, si: str, option: str) -> float | None:
     """Read a unit string given to an option ("5000N", "0.6 s"); errors name the option."""
-    from sehb_cli.errors import UnitError
     from sehb_cli.units import parse_quantity
 
     if text is None:
@@ -144,8 +146,6 @@ def _quantity_option(text: str | None, si: str, option: str) -> float | None:
 
 
 def _mu_change(text: str | None) -> tuple[float, float] | None:
-    from sehb_cli.errors import UnitError
-
     if text is None:
         return None
     when, sep, value = text.partition(":")
@@ -284,7 +284,6 @@ def simulate(
     3 when the integration fails.
     """
     from sehb_cli import io, render, sizing
-    from sehb_cli.errors import UnitError
     from sehb_cli.simulate import StepOptions, step_response
 
     try:
