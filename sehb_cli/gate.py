@@ -21,32 +21,16 @@ from sehb_cli.spec import Spec
 
 
 @dataclass(frozen=True)
-class Requirement:
-    """One requirement of one design: ``value relation limit``; margin >= 1 passes (as a Check)."""
+class Requirement(Check):
+    """A :class:`~sehb_cli.sizing.Check` of one design, with the group it belongs to in the report."""
 
-    group: str
-    name: str
-    passed: bool
-    value: float
-    limit: float
-    margin: float
-    unit: str
-    relation: str
-    description: str
+    group: str = ""
 
     @classmethod
     def from_check(cls, group: str, check: Check, prefix: str = "") -> Requirement:
-        return cls(
-            group,
-            prefix + check.name,
-            check.passed,
-            check.value,
-            check.limit,
-            check.margin,
-            check.unit,
-            check.relation,
-            check.description,
-        )
+        fields = dataclasses.asdict(check)
+        fields["name"] = prefix + check.name
+        return cls(**fields, group=group)
 
 
 @dataclass
