@@ -419,6 +419,8 @@ def check(
     def report(done: int, result: Any) -> None:
         if plain:
             state = "invalid" if result.invalid else ("pass" if result.passed else "FAIL")
+            if result.passed and result.known:
+                state += f" ({len(result.known)} known failure{'s' if len(result.known) > 1 else ''})"
             err.print(f"[{done}/{len(files)}] {result.source}: {state} ({result.wall_time:.1f} s)")
 
     if jobs > 1 and len(files) > 1:

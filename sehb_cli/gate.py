@@ -15,16 +15,33 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sehb_cli import simulate, sizing, stability
-from sehb_cli.errors import SehbError
+from sehb_cli.errors import SehbError, SpecError
 from sehb_cli.sizing import Check
 from sehb_cli.spec import Spec
 
 
 @dataclass(frozen=True)
 class Requirement(Check):
-    """A :class:`~sehb_cli.sizing.Check` of one design, with the group it belongs to in the report."""
+    """A :class:`~sehb_cli.sizing.Check` of one design, with the group it belongs to in the report.
+
+    ``known_failure`` is the reason the spec gives (``requirements.known_failures``) when the design
+    is known to fail this requirement. Like a strict expected failure in a test suite, such a
+    requirement is accepted while it fails, and fails the gate once it passes, so that the list in
+    the spec stays true.
+    """
 
     group: str = ""
+    known_failure: str = ""
+
+    @property
+    def accepted(self) -> bool:
+        """Whether the gate accepts this requirement: passed, or failed as the spec says it does."""
+        return self.passed != bool(self.known_failure)
+
+    @property
+    def stale(self) -> bool:
+        """A known failure that now passes."""
+        return self.passed and bool(self.known_failure)
 
     @classmethod
     def from_check(cls, group: str, check: Check, prefix: str = "") -> Requirement:
@@ -49,11 +66,17 @@ class DesignResult:
 
     @property
     def passed(self) -> bool:
-        return not self.invalid and all(r.passed for r in self.requirements)
+        return not self.invalid and all(r.accepted for r in self.requirements)
 
     @property
     def failed(self) -> list[Requirement]:
-        return [r for r in self.requirements if not r.passed]
+        """The requirements that fail the gate (including known failures that now pass)."""
+        return [r for r in self.requirements if not r.accepted]
+
+    @property
+    def known(self) -> list[Requirement]:
+        """The known failures that still fail, as the spec says."""
+        return [r for r in self.requirements if r.known_failure and not r.passed]
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -61,9 +84,25 @@ class DesignResult:
             "passed": self.passed,
             "invalid": self.invalid,
             "error": self.error,
+            "known_failures": [r.name for r in self.known],
             "wall_time": self.wall_time,
             "requirements": [dataclasses.asdict(r) for r in self.requirements],
         }
+
+
+def _mark_known(result: DesignResult, known: dict[str, str]) -> None:
+    """Attach the spec's reasons to the requirements it names; an unknown name is a spec error."""
+    names = {r.name for r in result.requirements}
+    unknown = sorted(set(known) - names)
+    if unknown:
+        raise SpecError(
+            f"requirements.known_failures: {', '.join(unknown)} is not a requirement of this design; "
+            f"expected one of: {', '.join(sorted(names))}"
+        )
+    result.requirements = [
+        dataclasses.replace(r, known_failure=known[r.name]) if r.name in known else r
+        for r in result.requirements
+    ]
 
 
 GROUPS = ("sizing", "self-energisation", "stability", "step response")
@@ -116,6 +155,7 @@ def evaluate(spec: Spec, source: str = "") -> DesignResult:
             result.requirements += [
                 Requirement.from_check("step response", c, prefix) for c in response.checks
             ]
+        _mark_known(result, req.known_failures)
     except SehbError as error:
         result.error, result.error_code = str(error), int(error.exit_code)
     result.wall_time = time.perf_counter() - start

@@ -212,11 +212,12 @@ def expand_paths(paths: list[str]) -> list[str]:
 
 def junit_xml(results: list[Any]) -> str:
     """A JUnit XML report: one test suite, one test case per design and requirement; a spec that
-    could not be checked is one test case with an error."""
+    could not be checked is one test case with an error, a known failure is a skipped test case
+    (with the spec's reason) and a known failure that passes is a failure."""
     import xml.etree.ElementTree as ET
 
     cases = []
-    failures = errors = 0
+    failures = errors = skipped = 0
     for design in results:
         if design.invalid:
             errors += 1
@@ -228,13 +229,21 @@ def junit_xml(results: list[Any]) -> str:
             continue
         for r in design.requirements:
             case = ET.Element("testcase", classname=design.source, name=f"{r.group}: {r.name}", time="0")
-            if not r.passed:
+            unit = f" {r.unit}" if r.unit != "1" else ""
+            comparison = (
+                f"{r.description}: {r.value:.6g} {r.relation} {r.limit:.6g}{unit} (margin {r.margin:.3f})"
+            )
+            if r.stale:
                 failures += 1
-                unit = f" {r.unit}" if r.unit != "1" else ""
-                message = (
-                    f"{r.description}: {r.value:.6g} {r.relation} {r.limit:.6g}{unit} (margin {r.margin:.3f})"
-                )
+                message = f"{comparison} passes, but is listed in requirements.known_failures"
                 ET.SubElement(case, "failure", message=message).text = message
+            elif r.known_failure:
+                skipped += 1
+                message = f"known failure: {comparison}; reason: {r.known_failure}"
+                ET.SubElement(case, "skipped", message=message)
+            elif not r.passed:
+                failures += 1
+                ET.SubElement(case, "failure", message=comparison).text = comparison
             cases.append(case)
     suite = ET.Element(
         "testsuite",
@@ -242,6 +251,7 @@ def junit_xml(results: list[Any]) -> str:
         tests=str(len(cases)),
         failures=str(failures),
         errors=str(errors),
+        skipped=str(skipped),
         time=f"{sum(d.wall_time for d in results):.3f}",
     )
     suite.extend(cases)

@@ -391,9 +391,16 @@ def _group_cell(design, group: str) -> Text:
     if not items:
         return Text("-", style="dim")
     worst = min(items, key=lambda r: r.margin)
-    failed = [r for r in items if not r.passed]
-    label = f"{worst.margin:.2f}" if len(items) == 1 else f"{len(items) - len(failed)}/{len(items)}"
-    return Text(("pass " if not failed else "FAIL ") + label, style="green" if not failed else "bold red")
+    failed = [r for r in items if not r.accepted]
+    known = [r for r in items if r.known_failure and not r.passed]
+    label = (
+        f"{worst.margin:.2f}" if len(items) == 1 else f"{len(items) - len(failed) - len(known)}/{len(items)}"
+    )
+    if failed:
+        return Text("FAIL " + label, style="bold red")
+    if known:
+        return Text("known " + label, style="yellow")
+    return Text("pass " + label, style="green")
 
 
 def render_gate(console: Console, results) -> None:
@@ -401,7 +408,8 @@ def render_gate(console: Console, results) -> None:
     from sehb_cli.gate import GROUPS
 
     table = Table(title="Design gate", title_justify="left", show_edge=False, pad_edge=False)
-    table.add_column("design", style="bold", overflow="fold", min_width=12)
+    width = min(max([12] + [len(d.source) for d in results]), 48)
+    table.add_column("design", style="bold", overflow="fold", min_width=width)
     for group in GROUPS:
         table.add_column(group, no_wrap=True)
     table.add_column("result", no_wrap=True)
@@ -415,7 +423,12 @@ def render_gate(console: Console, results) -> None:
                 f"{design.wall_time:.1f} s",
             )
             continue
-        verdict_text = Text("pass", style="green") if design.passed else Text("FAIL", style="bold red")
+        if not design.passed:
+            verdict_text = Text("FAIL", style="bold red")
+        elif design.known:
+            verdict_text = Text(f"pass ({len(design.known)} known)", style="yellow")
+        else:
+            verdict_text = Text("pass", style="green")
         table.add_row(
             design.source,
             *(_group_cell(design, g) for g in GROUPS),
@@ -424,25 +437,42 @@ def render_gate(console: Console, results) -> None:
         )
     console.print(table)
     console.print(
-        Text("cells: pass/FAIL with the margin of a single requirement, or passed/total", style="dim")
+        Text(
+            "cells: pass/FAIL with the margin of a single requirement, or passed/total; "
+            "known: a failure the spec declares in requirements.known_failures",
+            style="dim",
+        )
     )
     for design in results:
         if design.invalid:
             console.print(Text(f"{design.source}: invalid: ", style="bold red") + Text(design.error or ""))
-        for r in design.failed:
+        for r in design.failed + design.known:
             value, unit = engineering(r.value, r.unit, r.name)
             limit, _ = engineering(r.limit, r.unit, r.name)
-            console.print(
-                Text(f"{design.source}: {r.group}: {r.name}: ", style="bold red")
-                + Text(
-                    f"{r.description}: {value} {r.relation} {limit}{' ' + unit if unit else ''} fails "
-                    f"(margin {r.margin:.2f})"
+            comparison = f"{r.description}: {value} {r.relation} {limit}{' ' + unit if unit else ''}"
+            if r.stale:
+                line = Text(f"{design.source}: {r.group}: {r.name}: ", style="bold red") + Text(
+                    f"{comparison} now passes (margin {r.margin:.2f}), but the spec lists it in "
+                    "requirements.known_failures: remove it from there"
                 )
-            )
+            elif r.known_failure:
+                line = Text(f"{design.source}: {r.group}: {r.name}: known failure: ", style="yellow") + Text(
+                    f"{comparison} fails (margin {r.margin:.2f}); reason given: {r.known_failure}"
+                )
+            else:
+                line = Text(f"{design.source}: {r.group}: {r.name}: ", style="bold red") + Text(
+                    f"{comparison} fails (margin {r.margin:.2f})"
+                )
+            console.print(line)
     n = len(results)
     passed = sum(d.passed for d in results)
     invalid = sum(d.invalid for d in results)
+    known = sum(d.passed and bool(d.known) for d in results)
     style = "bold green" if passed == n else "bold red"
+    note = f" ({known} with known failures)" if known else ""
     console.print(
-        Text(f"{passed} of {n} designs pass, {n - passed - invalid} fail, {invalid} invalid", style=style)
+        Text(
+            f"{passed} of {n} designs pass{note}, {n - passed - invalid} fail, {invalid} invalid",
+            style=style,
+        )
     )

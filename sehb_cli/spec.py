@@ -116,6 +116,18 @@ class Requirements(Section):
         description="Supporting-force steps that sehb check simulates [N]; default: the design "
         "supporting force",
     )
+    known_failures: dict[str, str] = Field(
+        default_factory=dict,
+        description="Requirements of sehb check this design is known to fail, each with its reason "
+        '(name = "reason"); reported, not failing the gate, and failing it once they pass',
+    )
+
+    @model_validator(mode="after")
+    def _reasons_given(self) -> Requirements:
+        for name, reason in self.known_failures.items():
+            if not reason.strip():
+                raise ValueError(f"known_failures.{name}: give the reason the design fails it")
+        return self
 
 
 class Wheel(Section):
@@ -443,7 +455,7 @@ CHOSEN_FIELDS = {"support_cylinder": ("bore", "rod"), "actuator": ("bore", "rod"
 """Fields chosen by the sizing engine (ISO 3320) when omitted from a section that is given."""
 NOT_INHERITED = {
     "vehicle": ("mass", "max_speed", "discs"),
-    "requirements": ("stopping_distance", "deceleration", "adhesion_limit", "max_pressure"),
+    "requirements": ("stopping_distance", "deceleration", "adhesion_limit", "max_pressure", "known_failures"),
     "wheel": ("diameter_new", "diameter_worn"),
     "disc": ("friction_radius",),
 }

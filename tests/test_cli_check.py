@@ -45,3 +45,45 @@ def test_failing_design_names_the_requirement(sehb, tmp_path):
     assert "light-rail-chosen-cylinders.toml: stability: gain_margin" in " ".join(run.out.split())
     assert "fails (margin" in run.out and "1 of 2 designs pass" in run.out
     assert sehb("check", tmp_path / "nothing-here").code == ExitCode.BAD_INPUT
+
+
+PROTOTYPE = ROOT / "configs" / "ifas-prototype.toml"
+
+
+def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
+    """The paper's prototype fails gain_margin (a finding); its spec says so, and the gate accepts it."""
+    junit = tmp_path / "report.xml"
+    run = sehb("check", PROTOTYPE, "--junit", junit, "--json")
+    assert run.code == ExitCode.OK, run.err
+    (design,) = json.loads(run.out)["designs"]
+    assert design["passed"] and design["known_failures"] == ["gain_margin"]
+    (margin,) = [r for r in design["requirements"] if r["name"] == "gain_margin"]
+    assert not margin["passed"] and margin["value"] < 1 and "30 Hz valve" in margin["known_failure"]
+    suite = ET.parse(junit).getroot().find("testsuite")
+    assert int(suite.get("skipped")) == 1 and int(suite.get("failures")) == 0
+    (skipped,) = [c for c in suite.findall("testcase") if c.find("skipped") is not None]
+    assert skipped.get("name") == "stability: gain_margin"
+    text = sehb("check", PROTOTYPE)
+    assert "known failure" in text.out and "1 with known failures" in " ".join(text.out.split())
+
+
+def test_known_failures_stay_true(sehb, tmp_path):
+    """A known failure that passes fails the gate; a name that is not a requirement is a spec error."""
+    base = METRO.read_text()
+    assert "[requirements.known_failures]" not in base
+    stale = tmp_path / "stale.toml"
+    stale.write_text(base + '\n[requirements.known_failures]\ngain_margin = "was unstable"\n')
+    typo = tmp_path / "typo.toml"
+    typo.write_text(base + '\n[requirements.known_failures]\ngain_margn = "was unstable"\n')
+    empty = tmp_path / "empty.toml"
+    empty.write_text(base + '\n[requirements.known_failures]\ngain_margin = " "\n')
+    run = sehb("check", stale, typo, empty, "--jobs", "2")
+    out = " ".join(run.out.split())
+    assert run.code == ExitCode.BAD_INPUT, run.err
+    assert "stale.toml: stability: gain_margin:" in out and "remove it from there" in out
+    assert "known_failures: gain_margn is not a requirement of this design" in out
+    assert "give the reason" in out
+    assert "0 of 3 designs pass, 1 fail, 2 invalid" in out
+    junit = tmp_path / "stale.xml"
+    assert sehb("check", stale, "--junit", junit).code == ExitCode.CHECK_FAILED
+    assert int(ET.parse(junit).getroot().find("testsuite").get("failures")) == 1

@@ -44,3 +44,11 @@ def test_batch_engine_matches_single_runs():
     for i, mu in enumerate(mus):
         single = step_response(spec, StepOptions(step=5000.0, friction="constant", mu=float(mu), t_end=0.25))
         assert batch.final_support_force[i] == pytest.approx(single.metrics["final_support_force"], abs=5.0)
+
+
+def test_readme_test_command_is_what_ci_runs():
+    """The README's test command and the last line of .ci/run are the same command."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    command = (ROOT / ".ci" / "run").read_text(encoding="utf-8").strip().splitlines()[-1]
+    assert command.startswith("python3 -m pip install '.[test]' && python3 -m pytest")
+    assert f"```sh\n{command}\n```" in readme

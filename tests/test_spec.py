@@ -28,6 +28,9 @@ def test_minimal_spec_takes_prototype_defaults_and_says_so(write):
     assert "requirements.deceleration" not in loaded.defaults  # never inherited: exact value used
     assert loaded.spec.requirements.deceleration is None
     assert loaded.spec.vehicle.mass == 40e3
+    # the prototype's known failure describes the prototype, not a design that inherits from it
+    assert load_spec().spec.requirements.known_failures
+    assert loaded.spec.requirements.known_failures == {}
 
 
 def test_minimal_spec_sizes_its_own_vehicle(write):
