@@ -188,6 +188,13 @@ UNITS = {
     "pad_pressure": "Pa",
     "q_valve_in": "m^3/s",
     "q_hp_in": "m^3/s",
+    "speed": "m/s",
+    "distance": "m",
+    "energy": "J",
+    "sliding_speed": "m/s",
+    "retardation_force": "N",
+    "deceleration": "m/s^2",
+    "friction_power": "W",
 }
 
 
@@ -331,6 +338,124 @@ def simulate(
             if path is not None:
                 console.print(f"wrote {path}")
     raise typer.Exit(int(ExitCode.OK if response.passed else ExitCode.CHECK_FAILED))
+
+
+@app.command()
+def stop(
+    spec: SpecArg = None,
+    speed: Annotated[
+        str | None,
+        typer.Option(
+            "--speed",
+            help="Speed at the brake command, e.g. '80 km/h' (default: max_speed).",
+            show_default=False,
+        ),
+    ] = None,
+    delay: Annotated[
+        str,
+        typer.Option(
+            "--delay", help="Delay of the superior control unit from the command to the force reference."
+        ),
+    ] = "0 s",
+    gain: Annotated[
+        str | None,
+        typer.Option(
+            "--gain",
+            help="P gain K_R, e.g. '0.9e-3 1/N' (default: the spec's controller.gain).",
+            show_default=False,
+        ),
+    ] = None,
+    friction: Annotated[
+        str | None,
+        typer.Option(
+            "--friction",
+            help="'constant' (mu_min, or --mu) or 'state-dependent' (default: the spec's friction.model).",
+            show_default=False,
+        ),
+    ] = None,
+    mu: Annotated[
+        float | None,
+        typer.Option(
+            "--mu", help="Constant friction coefficient (implies --friction constant).", show_default=False
+        ),
+    ] = None,
+    direction: Annotated[
+        str,
+        typer.Option(
+            "--direction", help="'forward' loads the supporting cylinder's forward_side, 'reverse' the other."
+        ),
+    ] = "forward",
+    compare: Annotated[
+        bool,
+        typer.Option(
+            "--compare/--no-compare",
+            help="Also stop at mu_min, mid-range and mu_max, each with the SEHB and with a conventional "
+            "calliper that holds the normal force.",
+        ),
+    ] = True,
+    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Processes for the comparison stops.")] = 2,
+    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance of the integrator.")] = 1e-4,
+    csv: Annotated[
+        Path | None,
+        typer.Option("--csv", help="Write every state and signal over the stop.", show_default=False),
+    ] = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="Write a PNG figure (needs the [plot] extra).", show_default=False),
+    ] = None,
+    json_out: JsonOpt = False,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")] = False,
+) -> None:
+    """Simulate a whole stop from speed to standstill: the brake coupled to the vehicle.
+
+    Reports the stopping distance against the requirement, the equivalent response time (t_a + t_b/2)
+    against the one the sizing assumed, deceleration, friction coefficient, pad pressure, energy and
+    power per disc, and the same stop with a conventional calliper over the friction range.
+    Exit 0 when the stop meets the requirements, 1 when not, 2 on bad input, 3 when the integration fails.
+    """
+    from sehb_cli import io, render
+    from sehb_cli.stop import StopOptions
+    from sehb_cli.stop import stop as run_stop
+
+    try:
+        loaded = io.load_spec(spec)
+        if friction not in (None, "constant", "state-dependent"):
+            raise UnitError(f"--friction: '{friction}'; expected 'constant' or 'state-dependent'")
+        if direction not in ("forward", "reverse"):
+            raise UnitError(f"--direction: '{direction}'; expected 'forward' or 'reverse'")
+        for path in (csv, plot):
+            if path is not None:
+                io.refuse_overwrite(path, force)
+        options = StopOptions(
+            speed=_quantity_option(speed, "m/s", "--speed"),
+            delay=_quantity_option(delay, "s", "--delay") or 0.0,
+            gain=_quantity_option(gain, "1/N", "--gain"),
+            friction=("constant" if mu is not None else friction),  # type: ignore[arg-type]
+            mu=mu,
+            direction=direction,  # type: ignore[arg-type]
+            rtol=rtol,
+            compare=compare,
+        )
+        result = run_stop(loaded.spec, options, jobs=jobs)
+        if csv is not None:
+            io.write_csv(csv, result.run.table(), UNITS, force=force)
+        if plot is not None:
+            from sehb_cli import plots
+
+            plots.stop_figure(result, plot, force=force, title=f"SEHB stop ({loaded.source})")
+    except SehbError as error:
+        raise _fail(error) from None
+    if json_out:
+        document = result.to_dict()
+        document["source"] = loaded.source
+        _print_json(document)
+    else:
+        console = _stdout()
+        render.render_stop(console, result, loaded.source)
+        for path in (csv, plot):
+            if path is not None:
+                console.print(f"wrote {path}")
+    raise typer.Exit(int(ExitCode.OK if result.passed else ExitCode.CHECK_FAILED))
 
 
 @app.command("check-stability")

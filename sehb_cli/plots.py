@@ -60,3 +60,34 @@ def step_response_figure(response: Any, path: Path, *, force: bool = False, titl
         raise SpecError(f"{path}: cannot be written: {exc}") from None
     finally:
         plt.close(fig)
+
+
+def stop_figure(result: Any, path: Path, *, force: bool = False, title: str = "") -> None:
+    """Speed, forces, friction coefficient and pad pressure over a stop."""
+    refuse_overwrite(path, force)
+    plt = _pyplot()
+    run = result.run
+    t, s = run.t, run.signals
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    axes[0].plot(t, run.speed * 3.6, label="speed [km/h]")
+    axes[0].plot(t, run.distance, label="distance [m]")
+    axes[1].plot(t, s["support_force"] / 1e3, label="supporting force (measured) [kN]")
+    axes[1].plot(t, s["friction_force"] / 1e3, label="friction force [kN]")
+    axes[1].axhline(result.setup.reference / 1e3, color="k", lw=0.8, ls=":", label="reference")
+    axes[2].plot(t, s["deceleration"], label="deceleration [m/s^2]")
+    axes[2].plot(t, s["mu"], label="friction coefficient [-]")
+    axes[2].axhline(result.setup.deceleration, color="k", lw=0.8, ls=":", label="design deceleration")
+    axes[3].plot(t, s["pad_pressure"] / 1e5, label="pad pressure [bar]")
+    axes[3].plot(t, s["sliding_speed"], label="sliding speed [m/s]")
+    axes[3].set_xlabel("time after the brake command [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(title or "SEHB stop")
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be written: {exc}") from None
+    finally:
+        plt.close(fig)

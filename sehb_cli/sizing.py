@@ -165,7 +165,7 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
     choices: list[Choice] = []
     sup = spec.support_cylinder
     act = spec.actuator
-    force_support = _support_force(spec)
+    force_support = support_force_demand(spec)
     sides = _sides(spec)
 
     def support_ok(bore: float, rod: float) -> bool:
@@ -256,7 +256,12 @@ def deceleration(spec: Spec) -> tuple[float, float]:
     return (req.deceleration if req.deceleration is not None else needed), needed
 
 
-def _support_force(spec: Spec) -> float:
+def support_force_demand(spec: Spec) -> float:
+    """Supporting force that gives the design deceleration with the new wheel, [N] ([PTMC07] Eq. 7 to 9).
+
+    What the superior control unit commands: the retardation force per disc for the design
+    deceleration on the down-gradient, as a friction force (Eq. 8) and through the gear ratio (Eq. 2).
+    """
     d, _ = deceleration(spec)
     veh = spec.vehicle
     f_d = brake.retardation_force(veh.mass, veh.discs, veh.rotary_inertia_factor, d, spec.requirements.slope)

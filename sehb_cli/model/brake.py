@@ -94,18 +94,23 @@ def initial_state(p: BrakeParameters) -> np.ndarray:
     return np.stack([np.broadcast_to(np.asarray(c, dtype=float), shape) for c in columns], axis=-1)
 
 
-def friction_coefficient(p: BrakeParameters, normal_force: Any, xp: Any = array) -> Any:
-    """mu: constant, or the state-dependent model at the pad pressure F_N / A_pad ([PTMC07] Sec. 4.2)."""
+def friction_coefficient(
+    p: BrakeParameters, normal_force: Any, xp: Any = array, sliding_speed: Any = None
+) -> Any:
+    """mu: constant, or the state-dependent model at the pad pressure F_N / A_pad and the sliding
+    speed ([PTMC07] Sec. 4.2); the sliding speed is the parameter's unless given."""
     if p.mu is not None:
         return p.mu + 0.0 * normal_force
-    return p.friction_model.mu(xp.maximum(normal_force, 0.0) / p.pad_area, p.sliding_speed, xp)
+    speed = p.sliding_speed if sliding_speed is None else sliding_speed
+    return p.friction_model.mu(xp.maximum(normal_force, 0.0) / p.pad_area, speed, xp)
 
 
-def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False):
+def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False, sliding_speed: Any = None):
     """dy/dt for states ``y`` (shape (12,) or (m, 12)); with ``signals`` also the derived signals.
 
     A single state is evaluated on Python floats (namespace :data:`~sehb_cli.physics.xp.scalar`),
-    a batch on numpy arrays: the same equations, one code path.
+    a batch on numpy arrays: the same equations, one code path. ``sliding_speed`` (a float, or one
+    value per row) replaces the parameter's constant one, for a vehicle that slows down.
     """
     single = y.ndim == 1
     xp = scalar if single else array
@@ -128,7 +133,7 @@ def evaluate(t: float, y: np.ndarray, p: BrakeParameters, signals: bool = False)
     # contact and friction: F_N through the stiffness chain, F_brake = 2 mu F_N ([PTMC07] Sec. 3)
     penetration, d_pen = hy.soft_contact(xa - p.clearance, CONTACT_WIDTH, xp)
     normal = xp.maximum(p.total_stiffness * penetration + p.contact_damping * va * d_pen, 0.0)
-    mu = friction_coefficient(p, normal, xp)
+    mu = friction_coefficient(p, normal, xp, sliding_speed)
     friction = 2.0 * mu * normal
     drive = friction / p.gear_ratio  # [PTMC07] Eq. 2: F_Sup = F_brake / i_L
 

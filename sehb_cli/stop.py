@@ -1,0 +1,637 @@
+"""Stop engine: a whole braking manoeuvre, from the brake command at speed to standstill.
+
+``stop(spec, options)`` couples the nonlinear brake (:mod:`sehb_cli.model.brake`) to the
+longitudinal dynamics of one disc's mass share (:mod:`sehb_cli.model.vehicle`) and integrates the
+stop with RODAS4. The superior control unit of [PTMC07] Sec. 2 turns the design deceleration into
+a supporting-force reference (Eq. 7, 8, 2: :func:`sehb_cli.sizing.support_force_demand`) after a
+configurable delay. The friction coefficient follows the spec's model as speed and pad pressure
+change.
+
+Beside it, the same stop with a conventional calliper that holds the normal force (no
+self-energisation, no force feedback), for each of several friction cases: its retardation moves
+with mu, the SEHB's should not. No I/O, no printing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from sehb_cli.errors import IntegrationError, ValidityError
+from sehb_cli.model.brake import INDEX
+from sehb_cli.model.parameters import BrakeParameters
+from sehb_cli.model.vehicle import (
+    DISTANCE,
+    ENERGY,
+    SPEED,
+    STOP_JAC_SPARSITY,
+    STOP_SCALES,
+    STOP_SPEED,
+    STOP_STATES,
+    StopModel,
+    Vehicle,
+)
+from sehb_cli.ode import Event, solve
+from sehb_cli.ode.batch import solve_batch
+from sehb_cli.physics import brake
+from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.physics.xp import scalar
+from sehb_cli.simulate import StepOptions as _StepOptions
+from sehb_cli.simulate import step_parameters
+from sehb_cli.sizing import Check, deceleration, friction_model, resolve, support_force_demand
+from sehb_cli.spec import Spec
+
+BUILD_UP_LEVELS = (0.1, 0.9)
+"""Fractions of the commanded braking force that bound the build-up time t_b (EN 14531-1 manner:
+t_e = t_a + t_b / 2, t_a from the command to the first level, t_b between the levels)."""
+SAMPLE_BUILD_UP = 1e-3
+"""Sampling over the first second of braking (force build-up), [s]."""
+RIPPLE_DELAY = 0.5
+"""The force deviation is measured from this long after the 90 % force on (past the build-up's
+overshoot), [s]."""
+SAMPLE_BRAKING = 1e-2
+"""Sampling after the first second, [s]."""
+DEFAULT_RTOL = 1e-4
+"""Relative tolerance of a stop: measured against 1e-5, the stopping distance moves by 0.03 m
+(metro car, stable) and 0.2 m of 452 m (prototype at mu 0.3, hunting), at a ninth and four fifths
+of the time."""
+TIME_RESERVE = 2.0
+"""The integration runs to this many times the stop at the design deceleration (plus 5 s) before
+a vehicle that has not stopped counts as not stopping, [-]."""
+
+
+@dataclass(frozen=True)
+class StopOptions:
+    """What to stop. Speeds in m/s, times in s (SI)."""
+
+    speed: float | None = None
+    delay: float = 0.0
+    gain: float | None = None
+    friction: Literal["constant", "state-dependent"] | None = None
+    mu: float | None = None
+    direction: Literal["forward", "reverse"] = "forward"
+    rtol: float = DEFAULT_RTOL
+    compare: bool = True
+
+    def validate(self) -> None:
+        if self.speed is not None and not (self.speed > STOP_SPEED and math.isfinite(self.speed)):
+            raise ValidityError(
+                f"--speed: {self.speed:g} m/s; expected a speed above {STOP_SPEED:g} m/s such as '120 km/h'"
+            )
+        if not (self.delay >= 0 and math.isfinite(self.delay)):
+            raise ValidityError(f"--delay: {self.delay:g} s; expected a time >= 0 such as '0.2 s'")
+        if self.gain is not None and not self.gain > 0:
+            raise ValidityError(f"--gain: {self.gain:g} 1/N; expected a positive gain such as 0.9e-3")
+        if self.mu is not None and not 0 < self.mu <= 1:
+            raise ValidityError(f"--mu: {self.mu:g}; expected a friction coefficient in (0, 1]")
+        if not 0 < self.rtol < 1:
+            raise ValidityError(f"--rtol: {self.rtol:g}; expected a value between 0 and 1 such as 1e-5")
+
+
+@dataclass(frozen=True)
+class StopSetup:
+    """Everything a stop integrates from, derived once from a resolved spec and the options."""
+
+    spec: Spec
+    params: BrakeParameters
+    vehicle: Vehicle
+    speed: float  # at the command, [m/s]
+    delay: float  # [s]
+    reference: float  # supporting-force reference, [N]
+    friction_target: float  # the friction force the reference stands for, F_ref i_L [N]
+    deceleration: float  # design deceleration, [m/s^2]
+    t_end: float  # integration limit from the command, [s]
+
+
+def setup(spec: Spec, options: StopOptions) -> StopSetup:
+    """The brake and vehicle parameters of a stop (spec resolved, reference from the sizing)."""
+    options.validate()
+    spec, _ = resolve(spec)
+    reference = support_force_demand(spec)
+    speed = spec.vehicle.max_speed if options.speed is None else options.speed
+    params = step_parameters(
+        spec,
+        _StepOptions(
+            step=reference,
+            gain=options.gain,
+            friction=options.friction,
+            mu=options.mu,
+            speed=speed,
+            direction=options.direction,
+        ),
+    )
+    veh = spec.vehicle
+    vehicle = Vehicle(
+        mass_per_disc=veh.mass / veh.discs,
+        rotary_inertia_factor=veh.rotary_inertia_factor,
+        slope=spec.requirements.slope,
+        wheel_diameter=spec.wheel.diameter_new,
+        friction_radius=spec.disc.friction_radius,
+    )
+    d, _ = deceleration(spec)
+    t_end = options.delay + TIME_RESERVE * speed / d + 5.0
+    return StopSetup(
+        spec, params, vehicle, speed, options.delay, reference, reference * spec.calliper.ratio, d, t_end
+    )
+
+
+def _coast(s: StopSetup) -> tuple[float, float]:
+    """Speed and distance at the end of the delay: the brake released, the gradient accelerating
+    k_r m dv/dt = m g s (closed form of the vehicle equation with F_brake = 0)."""
+    acc = GRAVITY * s.vehicle.slope / s.vehicle.rotary_inertia_factor
+    return s.speed + acc * s.delay, s.speed * s.delay + 0.5 * acc * s.delay**2
+
+
+def initial_state(model: StopModel, s: StopSetup) -> np.ndarray:
+    """The released brake at rest (as for a step), the vehicle at the speed after the delay."""
+    brake_state = model.brake.initial_state()
+    v, x = _coast(s)
+    tail = np.broadcast_to(np.array([v, x, 0.0]), (*brake_state.shape[:-1], 3))
+    return np.concatenate([brake_state, tail], axis=-1)
+
+
+def sample_grid(t0: float, t1: float) -> np.ndarray:
+    """Output times: dense over the first second of braking, coarser after."""
+    dense_end = min(t0 + 1.0, t1)
+    dense = np.linspace(t0, dense_end, int(round((dense_end - t0) / SAMPLE_BUILD_UP)) + 1)
+    if dense_end >= t1:
+        return dense
+    n = max(int(math.ceil((t1 - dense_end) / SAMPLE_BRAKING)), 1)
+    return np.concatenate([dense, np.linspace(dense_end, t1, n + 1)[1:]])
+
+
+@dataclass
+class StopRun:
+    """One simulated stop: samples from the command (t = 0), signals, metrics and checks."""
+
+    t: np.ndarray
+    states: np.ndarray
+    signals: dict[str, np.ndarray]
+    metrics: dict[str, Any]
+    integrator: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def speed(self) -> np.ndarray:
+        return self.states[:, SPEED]
+
+    @property
+    def distance(self) -> np.ndarray:
+        return self.states[:, DISTANCE]
+
+    def table(self) -> dict[str, np.ndarray]:
+        columns = {"t": self.t}
+        columns.update({name: self.states[:, i] for i, name in enumerate(STOP_STATES)})
+        columns.update({k: np.broadcast_to(v, self.t.shape) for k, v in self.signals.items()})
+        return columns
+
+
+def _crossing(t: np.ndarray, x: np.ndarray, level: float, rising: bool = True) -> float | None:
+    """First time x reaches level (linear between samples), or None."""
+    hit = np.nonzero(x >= level if rising else x <= level)[0]
+    if len(hit) == 0:
+        return None
+    i = hit[0]
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (level - x[i - 1]) / (x[i] - x[i - 1]) * (t[i] - t[i - 1]))
+
+
+def stop_metrics(
+    s: StopSetup, t: np.ndarray, y: np.ndarray, signals: dict[str, np.ndarray]
+) -> dict[str, Any]:
+    """Metrics of one stop (times from the brake command; SI)."""
+    speed = y[:, SPEED]
+    friction = signals["friction_force"]
+    support = signals["support_force"]
+    t_stop = _crossing(t, -speed, -STOP_SPEED * (1.0 + 1e-6))  # the terminal event ends on v_stop
+    t10 = _crossing(t, friction, BUILD_UP_LEVELS[0] * s.friction_target)
+    t90 = _crossing(t, friction, BUILD_UP_LEVELS[1] * s.friction_target)
+    stopped = t_stop is not None
+    v0, _ = _coast(s)
+    braked = (t >= (t90 if t90 is not None else t[0])) & (t <= (t_stop if stopped else t[-1]))
+    if not braked.any():
+        braked = np.ones_like(t, bool)
+    steady = braked & (t >= (t90 if t90 is not None else t[0]) + RIPPLE_DELAY)
+    if not steady.any():
+        steady = braked
+    decel = signals["deceleration"]
+    distance = energy = None
+    if t_stop is not None:
+        distance = float(np.interp(t_stop, t, y[:, DISTANCE]))
+        # the last v_stop in closed form at the deceleration of the last sample braked
+        d_end = float(decel[braked][-1])
+        distance += STOP_SPEED**2 / (2.0 * d_end) if d_end > 0 else 0.0
+        energy = float(np.interp(t_stop, t, y[:, ENERGY]))
+    t_e = (t10 + (t90 - t10) / 2.0) if (t10 is not None and t90 is not None) else None
+    mean_decel = None
+    if stopped and t90 is not None and t_stop is not None and t_stop > t90:
+        mean_decel = float((np.interp(t90, t, speed) - STOP_SPEED) / (t_stop - t90))
+    veh = s.vehicle
+    return {
+        "initial_speed": s.speed,
+        "delay": s.delay,
+        "stopped": stopped,
+        "stopping_time": t_stop,
+        "stopping_distance": distance,
+        "delay_time_t_a": t10,
+        "build_up_time_t_b": (t90 - t10) if (t10 is not None and t90 is not None) else None,
+        "equivalent_response_time": t_e,
+        "mean_deceleration": mean_decel,
+        "peak_deceleration": float(decel.max()),
+        "design_deceleration": s.deceleration,
+        "peak_adhesion_demand": float(brake.adhesion_demand(float(decel.max()), veh.slope)),
+        "mu_min": float(signals["mu"][braked].min()),
+        "mu_max": float(signals["mu"][braked].max()),
+        "mu_mean": float(signals["mu"][braked].mean()),
+        "pad_pressure_min": float(signals["pad_pressure"][braked].min()),
+        "pad_pressure_max": float(signals["pad_pressure"][braked].max()),
+        "initial_sliding_speed": float(v0 * veh.lever),
+        "energy_per_disc": energy,
+        "peak_power_per_disc": float(signals["friction_power"].max()),
+        "support_force_reference": s.reference,
+        "force_deviation_max": float(np.max(np.abs(support[steady] / s.reference - 1.0))),
+        "friction_force_mean": float(friction[braked].mean()),
+        "support_force_mean": float(support[braked].mean()),
+        "peak_support_pressure": float(max(y[:, INDEX["p_a"]].max(), y[:, INDEX["p_b"]].max())),
+    }
+
+
+def _events() -> list[Event]:
+    return [Event("stop", lambda t, y: float(y[SPEED] - STOP_SPEED), terminal=True, direction=-1)]
+
+
+def run(s: StopSetup, rtol: float = DEFAULT_RTOL) -> StopRun:
+    """Integrate one stop from the end of the delay to v_stop; samples from the command on."""
+    model = StopModel(s.params, s.vehicle)
+    y0 = initial_state(model, s)
+    result = solve(
+        model.rhs,
+        (s.delay, s.t_end),
+        y0,
+        method="rodas4",
+        rtol=rtol,
+        atol=rtol * STOP_SCALES,
+        events=_events(),
+        vectorized=False,
+        jac_sparsity=STOP_JAC_SPARSITY,
+    )
+    if result.status == "failed" or not np.all(np.isfinite(result.y[-1])):
+        raise IntegrationError(f"integration of the stop failed (rodas4): {result.message}")
+    t_last = float(result.t[-1])
+    ts = sample_grid(s.delay, t_last)
+    ys = result.sol(ts)
+    if s.delay > 0:  # the delay: brake released, vehicle coasting (closed form)
+        tc = np.linspace(0.0, s.delay, max(int(round(s.delay / SAMPLE_BUILD_UP)), 1), endpoint=False)
+        coast = np.repeat(y0[None], len(tc), axis=0)
+        acc = GRAVITY * s.vehicle.slope / s.vehicle.rotary_inertia_factor
+        coast[:, SPEED] = s.speed + acc * tc
+        coast[:, DISTANCE] = s.speed * tc + 0.5 * acc * tc**2
+        ts, ys = np.concatenate([tc, ts]), np.concatenate([coast, ys])
+    signals = model.signals(0.0, ys)
+    if not np.all(np.isfinite(ys)):
+        raise IntegrationError("integration of the stop produced a non-finite state")
+    metrics = stop_metrics(s, ts, ys, signals)
+    stats = {
+        "method": "rodas4",
+        "steps": result.nsteps,
+        "rejected": result.nrejected,
+        "rhs_evaluations": result.nfev,
+        "jacobians": result.njev,
+        "wall_time": result.wall_time,
+        "rtol": rtol,
+    }
+    return StopRun(ts, ys, signals, metrics, stats)
+
+
+def run_batch(s: StopSetup, rtol: float = DEFAULT_RTOL, **arrays: Any) -> list[dict[str, Any]]:
+    """The metrics of one stop per member of a parameter batch, integrated together.
+
+    ``arrays`` name :class:`~sehb_cli.model.parameters.BrakeParameters` fields with one value per
+    member (``mu=...``); the vehicle fields ``mass_per_disc`` and ``slope`` may be varied too.
+    """
+    vehicle_fields = {k: np.asarray(arrays.pop(k), float) for k in ("mass_per_disc", "slope") if k in arrays}
+    if not arrays:
+        m = len(next(iter(vehicle_fields.values())))
+        arrays = {"reference": np.full(m, s.reference)}
+    params = s.params.stack(**arrays)
+    vehicle = dataclasses.replace(s.vehicle, **vehicle_fields)
+    model = StopModel(params, vehicle)
+    y0 = initial_state(model, s)
+    if vehicle_fields:  # the coast in the delay depends on the member's slope
+        acc = GRAVITY * np.asarray(vehicle.slope) / vehicle.rotary_inertia_factor * np.ones(len(y0))
+        y0[:, SPEED] = s.speed + acc * s.delay
+        y0[:, DISTANCE] = s.speed * s.delay + 0.5 * acc * s.delay**2
+    grid = sample_grid(s.delay, s.t_end)
+    result = solve_batch(
+        model.rhs,
+        (s.delay, s.t_end),
+        y0,
+        t_eval=grid,
+        rtol=rtol,
+        atol=rtol * STOP_SCALES,
+        jac_sparsity=STOP_JAC_SPARSITY,
+    )
+    if not result.success.all():
+        raise IntegrationError(f"integration of the stops failed (rodas4 batch): {result.message}")
+    out = []
+    for i in range(params.batch or 0):
+        ys = result.y[:, i, :]
+        member = _member(s, params, vehicle, i)
+        signals = StopModel(member.params, member.vehicle).signals(0.0, ys)
+        out.append(stop_metrics(member, grid, ys, signals))
+    return out
+
+
+def _member(s: StopSetup, params: BrakeParameters, vehicle: Vehicle, i: int) -> StopSetup:
+    """The setup of member i of a batch (its own parameter values)."""
+
+    def pick(value: Any) -> Any:
+        return float(value[i]) if isinstance(value, np.ndarray) and value.ndim == 1 else value
+
+    member_params = dataclasses.replace(
+        params, **{f.name: pick(getattr(params, f.name)) for f in dataclasses.fields(params)}, batch=None
+    )
+    member_vehicle = Vehicle(**{k: pick(v) for k, v in vars(vehicle).items()})
+    return dataclasses.replace(
+        s,
+        params=member_params,
+        vehicle=member_vehicle,
+        reference=member_params.reference,
+        friction_target=member_params.reference * s.spec.calliper.ratio,
+    )
+
+
+# --- the conventional calliper -----------------------------------------------------------------
+
+
+def conventional(s: StopSetup, build_up: tuple[np.ndarray, np.ndarray], mu: float | None) -> dict[str, Any]:
+    """The same stop with a calliper that holds the normal force: F_brake = 2 mu F_N(t).
+
+    F_N is set, as the sizing sets it (Eq. 10 with mu_min), for the design friction force:
+    F_N = F_brake,target / (2 mu_min); it builds up as the SEHB's supporting force does
+    (``build_up``: times and the fraction of the reference reached), so the two stops differ in
+    the friction alone. ``mu`` is a constant, or None for the spec's state-dependent model.
+    """
+    veh = s.vehicle
+    model = friction_model(s.spec)
+    normal_target = s.friction_target / (2.0 * s.spec.friction.mu_min)
+    tb, fraction = build_up
+    pad_area = s.params.pad_area
+
+    def friction_force(t: float, v: float) -> tuple[float, float]:
+        normal = normal_target * float(np.interp(t, tb, fraction, left=0.0, right=1.0))
+        if mu is not None:
+            coefficient = mu
+        else:
+            coefficient = float(model.mu(normal / pad_area, v * veh.lever, scalar))
+        return 2.0 * coefficient * normal, coefficient
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        v = float(y[0])
+        force, _ = friction_force(t, v)
+        acc = (veh.mass_per_disc * GRAVITY * veh.slope - force * veh.lever) / (
+            veh.rotary_inertia_factor * veh.mass_per_disc
+        )  # [PTMC07] Eq. 7 and 8, as in the SEHB stop
+        return np.array([acc, v]) * min(max(v / STOP_SPEED, 0.0), 1.0)
+
+    v0, x0 = _coast(s)
+    result = solve(
+        rhs,
+        (s.delay, s.t_end),
+        np.array([v0, x0]),
+        method="dopri5",
+        rtol=1e-8,
+        atol=np.array([1e-6, 1e-5]),
+        max_step=0.05,
+        events=[Event("stop", lambda t, y: float(y[0] - STOP_SPEED), terminal=True, direction=-1)],
+    )
+    times = result.t_events.get("stop") or []
+    if not times:
+        return {"stopped": False, "stopping_distance": None, "mean_deceleration": None, "mu_mean": None}
+    t_stop = times[0]
+    y_stop = result.sol(np.array([t_stop]))[0]
+    force, coefficient = friction_force(t_stop, STOP_SPEED)
+    d_end = (force * veh.lever - veh.mass_per_disc * GRAVITY * veh.slope) / (
+        veh.rotary_inertia_factor * veh.mass_per_disc
+    )
+    ts = np.linspace(s.delay, t_stop, 400)
+    ys = result.sol(ts)
+    forces = np.array([friction_force(t, v) for t, v in zip(ts, ys[:, 0], strict=True)])
+    full = ts >= tb[-1]
+    decel = (forces[:, 0] * veh.lever - veh.mass_per_disc * GRAVITY * veh.slope) / (
+        veh.rotary_inertia_factor * veh.mass_per_disc
+    )
+    return {
+        "stopped": True,
+        "stopping_time": float(t_stop),
+        "stopping_distance": float(y_stop[1] + (STOP_SPEED**2 / (2 * d_end) if d_end > 0 else 0.0)),
+        "mean_deceleration": float(decel[full].mean()) if full.any() else float(decel.mean()),
+        "mu_mean": float(forces[:, 1].mean()),
+        "normal_force": normal_target,
+    }
+
+
+def build_up(run: StopRun, reference: float) -> tuple[np.ndarray, np.ndarray]:
+    """The SEHB's force build-up as a fraction of the reference, rising to 1 and held there."""
+    fraction = np.minimum(
+        np.maximum.accumulate(np.maximum(run.signals["support_force"], 0.0)) / reference, 1.0
+    )
+    full = np.nonzero(fraction >= 1.0)[0]
+    end = full[0] + 1 if len(full) else len(fraction)
+    return run.t[:end], fraction[:end]
+
+
+# --- the command's result ----------------------------------------------------------------------
+
+
+@dataclass
+class FrictionCase:
+    """The SEHB stop and the conventional stop at one friction case."""
+
+    label: str
+    mu: float | None  # None: the spec's state-dependent model
+    sehb: dict[str, Any]
+    conventional: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"case": self.label, "mu": self.mu, "sehb": self.sehb, "conventional": self.conventional}
+
+
+@dataclass
+class StopResult:
+    options: StopOptions
+    setup: StopSetup
+    run: StopRun
+    checks: list[Check]
+    cases: list[FrictionCase]
+    notices: list[str] = field(default_factory=list)
+
+    @property
+    def metrics(self) -> dict[str, Any]:
+        return self.run.metrics
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def spread(self, brake_kind: str) -> float | None:
+        """(max - min) / min of the stopping distance over the friction cases, [-]."""
+        distances = [getattr(c, brake_kind)["stopping_distance"] for c in self.cases]
+        if not distances or any(d is None for d in distances):
+            return None
+        return (max(distances) - min(distances)) / min(distances)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of ``sehb stop --json`` (a public contract)."""
+        return {
+            "metrics": self.metrics,
+            "checks": [dataclasses.asdict(c) for c in self.checks],
+            "passed": self.passed,
+            "comparison": {
+                "cases": [c.to_dict() for c in self.cases],
+                "sehb_distance_spread": self.spread("sehb"),
+                "conventional_distance_spread": self.spread("conventional"),
+            },
+            "integrator": self.run.integrator,
+            "notices": self.notices,
+            "options": dataclasses.asdict(self.options),
+        }
+
+
+def stop_checks(s: StopSetup, metrics: dict[str, Any], at_max_speed: bool) -> list[Check]:
+    req = s.spec.requirements
+    checks = []
+    if at_max_speed:
+        checks.append(
+            Check.of(
+                "stopping_distance",
+                metrics["stopping_distance"],
+                "<=",
+                req.stopping_distance,
+                "m",
+                "Simulated stopping distance from max speed",
+                "requirements.stopping_distance",
+            )
+        )
+    checks.append(
+        Check.of(
+            "response_time",
+            metrics["equivalent_response_time"],
+            "<=",
+            req.response_time,
+            "s",
+            "Equivalent response time t_a + t_b / 2 (as the sizing assumed)",
+            "requirements.response_time",
+        )
+    )
+    if req.adhesion_limit is not None:
+        checks.append(
+            Check.of(
+                "adhesion",
+                metrics["peak_adhesion_demand"],
+                "<=",
+                req.adhesion_limit,
+                "1",
+                "Peak adhesion demand (d + s g) / g",
+                "requirements.adhesion_limit",
+            )
+        )
+    if req.max_pressure is not None:
+        checks.append(
+            Check.of(
+                "peak_pressure",
+                metrics["peak_support_pressure"],
+                "<=",
+                req.max_pressure,
+                "Pa",
+                "Peak supporting pressure over the stop",
+                "requirements.max_pressure",
+            )
+        )
+    return checks
+
+
+def friction_cases(spec: Spec, options: StopOptions) -> list[tuple[str, float | None]]:
+    """The friction cases of the comparison: the spec's model (if state-dependent) and constant
+    mu_min, the middle of the range and mu_max."""
+    fr = spec.friction
+    cases: list[tuple[str, float | None]] = []
+    if (options.friction or fr.model) == "state-dependent" and options.mu is None:
+        cases.append(("state-dependent", None))
+    for mu in (fr.mu_min, 0.5 * (fr.mu_min + fr.mu_max), fr.mu_max):
+        cases.append((f"mu {mu:.3g}", mu))
+    return cases
+
+
+def _case(
+    s: StopSetup, label: str, mu: float | None, rtol: float, main: StopRun | None = None
+) -> FrictionCase:
+    """The SEHB stop (``main`` when it is the same case) and the conventional one at one mu."""
+    sehb_run = (
+        main
+        if main is not None
+        else run(dataclasses.replace(s, params=dataclasses.replace(s.params, mu=mu)), rtol)
+    )
+    return FrictionCase(
+        label, mu, _case_metrics(sehb_run.metrics), conventional(s, build_up(sehb_run, s.reference), mu)
+    )
+
+
+def stop(spec: Spec, options: StopOptions, jobs: int = 1) -> StopResult:
+    """Simulate the stop, check it, and compare with the conventional calliper over mu.
+
+    The friction cases are independent stops; with ``jobs`` > 1 they run in that many processes
+    beside the main one.
+    """
+    s = setup(spec, options)
+    cases_wanted = friction_cases(s.spec, options) if options.compare else []
+    same = [
+        (mu is None and s.params.mu is None) or (mu is not None and s.params.mu == mu)
+        for _, mu in cases_wanted
+    ]
+    others = [(label, mu) for (label, mu), is_main in zip(cases_wanted, same, strict=True) if not is_main]
+    results: dict[str, FrictionCase] = {}
+    if jobs > 1 and others:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=min(jobs - 1, len(others))) as pool:
+            futures = {label: pool.submit(_case, s, label, mu, options.rtol) for label, mu in others}
+            main = run(s, options.rtol)
+            results = {label: future.result() for label, future in futures.items()}
+    else:
+        main = run(s, options.rtol)
+        results = {label: _case(s, label, mu, options.rtol) for label, mu in others}
+    cases = [
+        _case(s, label, mu, options.rtol, main) if is_main else results[label]
+        for (label, mu), is_main in zip(cases_wanted, same, strict=True)
+    ]
+    notices = []
+    at_max = options.speed is None or abs(options.speed - s.spec.vehicle.max_speed) < 1e-9
+    if not at_max:
+        notices.append("stopping distance not checked: the requirement is from max speed")
+    if not main.metrics["stopped"]:
+        notices.append(f"the vehicle did not stop within {s.t_end:.0f} s")
+    m = main.metrics
+    if m["mean_deceleration"] is not None and abs(m["mean_deceleration"] / s.deceleration - 1) > 0.01:
+        excess = (m["mean_deceleration"] / s.deceleration - 1) * 100
+        drive = m["friction_force_mean"] / s.spec.calliper.ratio
+        note = (
+            f"mean deceleration {excess:+.1f} % from the design: the controller holds the supporting "
+            f"force measured from the chamber pressures ({m['support_force_mean']:,.0f} N mean), while "
+            f"the friction force also carries the supporting piston's seal friction and springs "
+            f"(friction force / i_L {drive:,.0f} N)"
+        )
+        if m["force_deviation_max"] > 0.02:
+            note += f", and the force hunts by up to {m['force_deviation_max'] * 100:.0f} %"
+        notices.append(note)
+    checks = stop_checks(s, main.metrics, at_max)
+    return StopResult(options, s, main, checks, cases, notices)
+
+
+def _case_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
+    keys = ("stopped", "stopping_time", "stopping_distance", "mean_deceleration", "mu_mean")
+    return {k: metrics[k] for k in keys}
