@@ -458,6 +458,179 @@ def stop(
     raise typer.Exit(int(ExitCode.OK if result.passed else ExitCode.CHECK_FAILED))
 
 
+@app.command()
+def sweep(
+    spec: SpecArg = None,
+    vary: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--vary",
+            help="NAME=DIST(...), repeatable. NAME: mu (the friction coefficient met) or a spec field "
+            "section.field in its units; DIST: uniform(a, b), normal(mean, sd), lognormal(median, factor), "
+            "triangular(a, mode, b), grid(first, last, count), values(a, b, ...).",
+            show_default=False,
+        ),
+    ] = None,
+    run: Annotated[
+        str, typer.Option("--run", help="What each sample runs: simulate, stop or stability.")
+    ] = "simulate",
+    samples: Annotated[int, typer.Option("--samples", help="Samples of the random distributions.")] = 1000,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the random generator (reproducible).")] = 0,
+    step: Annotated[
+        str | None,
+        typer.Option(
+            "--step",
+            help="simulate: the supporting-force step (default: the design force).",
+            show_default=False,
+        ),
+    ] = None,
+    t_end: Annotated[str, typer.Option("--t-end", help="simulate: simulated time after the step.")] = "0.6 s",
+    speed: Annotated[
+        str | None,
+        typer.Option(
+            "--speed", help="simulate and stop: vehicle speed (default: max_speed).", show_default=False
+        ),
+    ] = None,
+    delay: Annotated[str, typer.Option("--delay", help="stop: command delay.")] = "0 s",
+    numerical: Annotated[
+        bool,
+        typer.Option(
+            "--numerical/--analytic",
+            help="stability: with the nonlinear model's bounds, or the analytic bounds only.",
+        ),
+    ] = True,
+    chunk_size: Annotated[
+        int, typer.Option("--chunk-size", min=1, help="Samples per task (one batch integration).")
+    ] = 100,
+    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Local processes.")] = 2,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Address of a Dask scheduler (tcp://host:8786) to run the chunks on; needs the "
+            "[distributed] extra.",
+            show_default=False,
+        ),
+    ] = None,
+    csv: Annotated[Path | None, typer.Option("--csv", help="Write every sample.", show_default=False)] = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option(
+            "--plot", help="Write a histogram and scatter PNG (needs the [plot] extra).", show_default=False
+        ),
+    ] = None,
+    json_out: JsonOpt = False,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")] = False,
+) -> None:
+    """Run simulate, stop or check-stability over parameter distributions or grids.
+
+    Reports quantiles (far tails where the sample allows), the worst samples and a Spearman
+    sensitivity ranking of every metric. Exit 0 when every sample ran, 2 on bad input, 3 when an
+    integration failed.
+    """
+    import os
+    import time
+
+    from sehb_cli import io, render
+    from sehb_cli import sweep as engine
+    from sehb_cli.sizing import resolve, size
+
+    try:
+        if run not in engine.RUNS:
+            raise UnitError(f"--run: '{run}'; expected one of: {', '.join(engine.RUNS)}")
+        for path in (csv, plot):
+            if path is not None:
+                io.refuse_overwrite(path, force)
+        loaded = io.load_spec(spec)
+        base, _ = resolve(loaded.spec)
+        variations = [engine.parse_variation(text) for text in vary or []]
+        values = engine.draw(variations, samples, seed)
+        options: Any
+        if run == "simulate":
+            from sehb_cli.simulate import StepOptions
+
+            step_value = _quantity_option(step, "N", "--step") or size(base).value("support_force")
+            options = StepOptions(
+                step=step_value,
+                t_end=_quantity_option(t_end, "s", "--t-end") or 0.0,
+                speed=_quantity_option(speed, "m/s", "--speed"),
+            )
+        elif run == "stop":
+            from sehb_cli.stop import StopOptions
+
+            options = StopOptions(
+                speed=_quantity_option(speed, "m/s", "--speed"),
+                delay=_quantity_option(delay, "s", "--delay") or 0.0,
+                compare=False,
+            )
+        else:
+            options = None  # the spec's gain (vary controller.gain to sweep it)
+        chunk_list = engine.chunks(run, base, options, variations, values, chunk_size, numerical)
+        err = Console(stderr=True, highlight=False)
+        plain = not err.is_terminal or bool(os.environ.get("CI"))
+        total = len(values)
+        done = 0
+        start = time.perf_counter()
+        if plain:
+
+            def on_done(chunk: Any) -> None:
+                nonlocal done
+                done += len(chunk.values)
+                err.print(f"[{done}/{total}] samples ({time.perf_counter() - start:.1f} s)")
+
+            results, executor = engine.execute(chunk_list, jobs=jobs, scheduler=scheduler, on_done=on_done)
+        else:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+            with Progress(
+                "[progress.description]{task.description}",
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeRemainingColumn(),
+                console=err,
+                transient=True,
+            ) as progress:
+                task = progress.add_task(f"sweep ({run})", total=total)
+                results, executor = engine.execute(
+                    chunk_list,
+                    jobs=jobs,
+                    scheduler=scheduler,
+                    on_done=lambda chunk: progress.advance(task, len(chunk.values)),
+                )
+        rows = engine.collect(chunk_list, results)
+        names = [v.name for v in variations]
+        result = engine.SweepResult(
+            run,
+            variations,
+            seed,
+            values,
+            rows,
+            engine.summarise(rows, run, names, values),
+            executor,
+            chunk_size,
+            time.perf_counter() - start,
+        )
+        if csv is not None:
+            io.write_csv(csv, result.samples_table(), result.units(), force=force)
+        if plot is not None:
+            from sehb_cli import plots
+
+            plots.sweep_figure(result, plot, force=force, title=f"SEHB sweep ({loaded.source})")
+    except SehbError as error:
+        raise _fail(error) from None
+    if json_out:
+        document = result.to_dict()
+        document["source"] = loaded.source
+        _print_json(document)
+    else:
+        console = _stdout()
+        render.render_sweep(console, result, loaded.source)
+        for path in (csv, plot):
+            if path is not None:
+                console.print(f"wrote {path}")
+    raise typer.Exit(int(ExitCode.OK))
+
+
 @app.command("check-stability")
 def check_stability(
     spec: SpecArg = None,

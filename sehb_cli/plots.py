@@ -91,3 +91,39 @@ def stop_figure(result: Any, path: Path, *, force: bool = False, title: str = ""
         raise SpecError(f"{path}: cannot be written: {exc}") from None
     finally:
         plt.close(fig)
+
+
+def sweep_figure(result: Any, path: Path, *, force: bool = False, title: str = "") -> None:
+    """For every metric: its histogram, and its scatter over the parameter that drives it most."""
+    import math
+
+    import numpy as np
+
+    from sehb_cli.sweep import metric_column
+
+    refuse_overwrite(path, force)
+    plt = _pyplot()
+    summaries = result.summaries
+    fig, axes = plt.subplots(len(summaries), 2, figsize=(10, 2.6 * len(summaries)), squeeze=False)
+    for row, summary in zip(axes, summaries, strict=True):
+        column = metric_column(result.rows, summary.metric)
+        finite = np.isfinite(column)
+        label = f"{summary.metric.name} [{summary.metric.unit}]"
+        row[0].hist(column[finite], bins=min(50, max(5, int(math.sqrt(finite.sum())))))
+        row[0].set_xlabel(label)
+        row[0].set_ylabel("samples")
+        name, rho = summary.sensitivity[0] if summary.sensitivity else (result.names[0], math.nan)
+        j = result.names.index(name)
+        row[1].scatter(result.values[finite, j], column[finite], s=4)
+        row[1].set_xlabel(f"{name} (Spearman rho {rho:+.2f})")
+        row[1].set_ylabel(label)
+        for ax in row:
+            ax.grid(True, alpha=0.3)
+    fig.suptitle(title or "SEHB sweep")
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=100)
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be written: {exc}") from None
+    finally:
+        plt.close(fig)

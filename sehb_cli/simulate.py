@@ -396,3 +396,48 @@ def step_response_batch(
     y_end = result.y[-1]
     force = y_end[:, INDEX["p_a"]] * params.area_a - y_end[:, INDEX["p_b"]] * params.area_b
     return BatchResponse(options, params, result.t, result.y, force, result.stats())
+
+
+def batch_metrics(specs: list[Spec], options: StepOptions, params: BrakeParameters) -> list[dict[str, Any]]:
+    """The response metrics of each member of a parameter batch, integrated together.
+
+    ``specs`` (resolved, one per member) give each member's settling band; ``params`` is the
+    stacked batch (:func:`sehb_cli.model.parameters.stack_members`). The trajectories are sampled
+    as a single run's are, so the metrics are those of :func:`step_response` (the events are not
+    located in a batch: their times are None).
+    """
+    options.validate()
+    if options.method != "rodas4" or options.mu_change is not None or options.valve_open is not None:
+        raise ValidityError("a batch runs closed loop with --method rodas4 and without --mu-change")
+    model = BrakeModel(params)
+    m = params.batch or 1
+    atol = options.atol if options.atol is not None else options.rtol
+    grid = np.linspace(0.0, options.t_end, max(2, int(round(options.t_end / SAMPLE_INTERVAL)) + 1))
+    result = solve_batch(
+        model.rhs,
+        (0.0, options.t_end),
+        model.initial_state(),
+        t_eval=grid,
+        rtol=options.rtol,
+        atol=atol * SCALES,
+        jac_sparsity=JAC_SPARSITY,
+    )
+    if not result.success.all():
+        raise IntegrationError(f"integration failed (rodas4 batch): {result.message}")
+    k = len(grid)
+    member_major = np.ascontiguousarray(result.y.transpose(1, 0, 2)).reshape(m * k, -1)
+    signals = {name: np.asarray(v).reshape(m, k) for name, v in model.signals(0.0, member_major).items()}
+    steps = np.broadcast_to(np.asarray(params.reference, dtype=float), (m,))
+    out = []
+    for i in range(m):
+        member_signals = {name: v[i] for name, v in signals.items()}
+        metrics = response_metrics(
+            grid,
+            member_signals,
+            result.y[:, i, :],
+            float(steps[i]),
+            specs[i].requirements.settling_band,
+            {},
+        )
+        out.append(metrics)
+    return out

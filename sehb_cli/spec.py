@@ -26,7 +26,11 @@ from sehb_cli.units import parse_quantity
 
 
 def _quantity(si: str) -> Any:
-    return BeforeValidator(lambda value: parse_quantity(value, si))
+    def parse(value: Any) -> Any:
+        return parse_quantity(value, si)
+
+    parse.si_unit = si  # type: ignore[attr-defined]
+    return BeforeValidator(parse)
 
 
 Mass = Annotated[float, _quantity("kg")]
@@ -500,6 +504,17 @@ def field_description(path: tuple[Any, ...]) -> str | None:
         return None
     info = SECTIONS[str(path[0])].model_fields.get(str(path[1]))
     return info.description if info else None
+
+
+def field_unit(path: str) -> str:
+    """The SI unit of the field at ``section.field`` ("kg", "m**3/s"), or "1" for plain numbers."""
+    section, _, key = path.partition(".")
+    model = SECTIONS.get(section)
+    info = model.model_fields.get(key) if model is not None else None
+    for item in info.metadata if info is not None else ():
+        if isinstance(item, BeforeValidator) and hasattr(item.func, "si_unit"):
+            return str(item.func.si_unit)
+    return "1"
 
 
 def section_fields(name: str) -> tuple[str, ...]:

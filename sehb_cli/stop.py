@@ -23,7 +23,7 @@ import numpy as np
 
 from sehb_cli.errors import IntegrationError, ValidityError
 from sehb_cli.model.brake import INDEX
-from sehb_cli.model.parameters import BrakeParameters
+from sehb_cli.model.parameters import BrakeParameters, stack_members
 from sehb_cli.model.vehicle import (
     DISTANCE,
     ENERGY,
@@ -307,28 +307,30 @@ def run(s: StopSetup, rtol: float = DEFAULT_RTOL) -> StopRun:
     return StopRun(ts, ys, signals, metrics, stats)
 
 
-def run_batch(s: StopSetup, rtol: float = DEFAULT_RTOL, **arrays: Any) -> list[dict[str, Any]]:
-    """The metrics of one stop per member of a parameter batch, integrated together.
+def run_batch(setups: list[StopSetup], rtol: float = DEFAULT_RTOL) -> list[dict[str, Any]]:
+    """The metrics of one stop per setup, integrated together as one batch.
 
-    ``arrays`` name :class:`~sehb_cli.model.parameters.BrakeParameters` fields with one value per
-    member (``mu=...``); the vehicle fields ``mass_per_disc`` and ``slope`` may be varied too.
+    Members may differ in any numeric brake parameter and in the vehicle (mass share, slope,
+    speed); they must share the friction model (see :func:`sehb_cli.model.parameters.stack_members`)
+    and the command delay. Each member keeps its own step size (:func:`solve_batch`).
     """
-    vehicle_fields = {k: np.asarray(arrays.pop(k), float) for k in ("mass_per_disc", "slope") if k in arrays}
-    if not arrays:
-        m = len(next(iter(vehicle_fields.values())))
-        arrays = {"reference": np.full(m, s.reference)}
-    params = s.params.stack(**arrays)
-    vehicle = dataclasses.replace(s.vehicle, **vehicle_fields)
+    params = stack_members([s.params for s in setups])
+    vehicle = Vehicle(
+        *(
+            np.array([getattr(s.vehicle, f.name) for s in setups], dtype=float)
+            for f in dataclasses.fields(Vehicle)
+        )
+    )
     model = StopModel(params, vehicle)
-    y0 = initial_state(model, s)
-    if vehicle_fields:  # the coast in the delay depends on the member's slope
-        acc = GRAVITY * np.asarray(vehicle.slope) / vehicle.rotary_inertia_factor * np.ones(len(y0))
-        y0[:, SPEED] = s.speed + acc * s.delay
-        y0[:, DISTANCE] = s.speed * s.delay + 0.5 * acc * s.delay**2
-    grid = sample_grid(s.delay, s.t_end)
+    y0 = np.stack([initial_state(StopModel(s.params, s.vehicle), s) for s in setups])
+    t0 = setups[0].delay
+    if any(s.delay != t0 for s in setups):
+        raise ValidityError("a batch of stops needs one command delay")
+    t_end = max(s.t_end for s in setups)
+    grid = sample_grid(t0, t_end)
     result = solve_batch(
         model.rhs,
-        (s.delay, s.t_end),
+        (t0, t_end),
         y0,
         t_eval=grid,
         rtol=rtol,
@@ -338,31 +340,11 @@ def run_batch(s: StopSetup, rtol: float = DEFAULT_RTOL, **arrays: Any) -> list[d
     if not result.success.all():
         raise IntegrationError(f"integration of the stops failed (rodas4 batch): {result.message}")
     out = []
-    for i in range(params.batch or 0):
+    for i, s in enumerate(setups):
         ys = result.y[:, i, :]
-        member = _member(s, params, vehicle, i)
-        signals = StopModel(member.params, member.vehicle).signals(0.0, ys)
-        out.append(stop_metrics(member, grid, ys, signals))
+        signals = StopModel(s.params, s.vehicle).signals(0.0, ys)
+        out.append(stop_metrics(s, grid, ys, signals))
     return out
-
-
-def _member(s: StopSetup, params: BrakeParameters, vehicle: Vehicle, i: int) -> StopSetup:
-    """The setup of member i of a batch (its own parameter values)."""
-
-    def pick(value: Any) -> Any:
-        return float(value[i]) if isinstance(value, np.ndarray) and value.ndim == 1 else value
-
-    member_params = dataclasses.replace(
-        params, **{f.name: pick(getattr(params, f.name)) for f in dataclasses.fields(params)}, batch=None
-    )
-    member_vehicle = Vehicle(**{k: pick(v) for k, v in vars(vehicle).items()})
-    return dataclasses.replace(
-        s,
-        params=member_params,
-        vehicle=member_vehicle,
-        reference=member_params.reference,
-        friction_target=member_params.reference * s.spec.calliper.ratio,
-    )
 
 
 # --- the conventional calliper -----------------------------------------------------------------

@@ -227,3 +227,28 @@ def from_spec(
         reference=reference,
         open_loop_opening=open_loop_opening,
     )
+
+
+def stack_members(members: list[BrakeParameters]) -> BrakeParameters:
+    """One batch of the given parameter sets: fields that differ become arrays, equal ones stay.
+
+    Every field that is not a number (the friction model, a constant mu or None, the open-loop
+    opening) must be the same object value in all members; group members by them first.
+    """
+    first = members[0]
+    changes: dict[str, Any] = {}
+    for f in dataclasses.fields(first):
+        if f.name == "batch":
+            continue
+        values = [getattr(m, f.name) for m in members]
+        if all(v == values[0] for v in values[1:]):
+            continue
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+            raise ValueError(f"parameter {f.name} differs between members and is not a number")
+        changes[f.name] = np.asarray(values, dtype=float)
+    return dataclasses.replace(first, **changes, batch=len(members))
+
+
+def batch_key(params: BrakeParameters) -> tuple[Any, ...]:
+    """The non-numeric fields that members of one batch must share (see :func:`stack_members`)."""
+    return (params.mu is None, params.friction_model, params.open_loop_opening is None)
