@@ -122,6 +122,7 @@ def parse_variation(text: str) -> Variation:
     count, usage = DISTRIBUTIONS[kind]
     if (count >= 0 and len(parts) != count) or (count < 0 and not parts):
         raise SpecError(f"--vary {name}: '{kind}({inner})'; expected {usage}")
+    args: tuple[float, ...]
     if kind == "grid":
         try:
             n = int(parts[2])
@@ -284,7 +285,7 @@ def _spec_with(spec: Any, names: Sequence[str], values: Iterable[float]) -> Any:
 def run_chunk(chunk: Chunk) -> list[dict[str, Any]]:
     """The metrics of every sample of a chunk (one batch integration for simulate and stop)."""
     specs = [_spec_with(chunk.spec, chunk.names, row) for row in chunk.values]
-    mus = (
+    mus: list[float | None] = (
         [float(row[chunk.names.index(MU)]) for row in chunk.values]
         if MU in chunk.names
         else [None] * len(chunk.values)
