@@ -454,7 +454,9 @@ def summarise(
         column = metric_column(rows, metric)
         finite = column[np.isfinite(column)]
         order = np.argsort(-column if metric.worse == "high" else column, kind="stable")
-        quantiles = {f"{q:g}": float(np.quantile(column, q)) for q in supported_quantiles(n)}
+        quantiles = {
+            f"{q:g}": float(np.quantile(column, q, method="inverted_cdf")) for q in supported_quantiles(n)
+        }
         sensitivity = [(name, spearman(values[:, j], column)) for j, name in enumerate(names)]
         sensitivity.sort(key=lambda item: -abs(item[1]) if math.isfinite(item[1]) else 0.0)
         out.append(
@@ -573,7 +575,7 @@ def execute(
                 "pip install 'sehb[distributed]'"
             ) from None
         try:
-            client = Client(scheduler, timeout="10s", set_as_default=False)
+            client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError) as exc:
             raise SpecError(f"--scheduler: cannot connect to '{scheduler}': {exc}") from None
         try:

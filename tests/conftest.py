@@ -57,13 +57,13 @@ class Run:
 def sehb():
     """Run ``python -m sehb_cli ARGS`` in a subprocess, as a user's shell would."""
 
-    def run(*args: str, cwd: Path | None = None) -> Run:
+    def run(*args: str, cwd: Path | None = None, timeout: float = 120) -> Run:
         proc = subprocess.run(
             [sys.executable, "-m", "sehb_cli", *map(str, args)],
             capture_output=True,
             text=True,
             cwd=cwd,
-            timeout=120,
+            timeout=timeout,
         )
         return Run(proc.returncode, proc.stdout, proc.stderr)
 

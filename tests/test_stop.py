@@ -1,0 +1,162 @@
+"""`sehb stop`: the brake coupled to the vehicle, against closed forms and the step response."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from sehb_cli import simulate, stop
+from sehb_cli.errors import ExitCode, ValidityError
+from sehb_cli.io import load_spec
+from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.sizing import resolve
+
+METRO = ROOT / "configs" / "metro-car.toml"
+SPEED = 40 / 3.6  # a shorter stop than from max speed: the same physics in a third of the time
+
+
+@pytest.fixture(scope="module")
+def metro():
+    spec = load_spec(METRO).spec
+    setup = stop.setup(spec, stop.StopOptions(speed=SPEED))
+    return spec, setup, stop.run(setup)
+
+
+def test_energy_per_disc_is_kinetic_plus_gradient(metro):
+    """Energy balance of one disc: E = k_r m v0^2 / 2 + m g s x (to v_stop), from the integrated
+    dE/dt = F_brake v_slide, which knows nothing of the vehicle equation it must balance."""
+    _, s, run = metro
+    m, v = s.vehicle, run.metrics
+    x_stop = float(np.interp(v["stopping_time"], run.t, run.distance))
+    expected = 0.5 * m.rotary_inertia_factor * m.mass_per_disc * (SPEED**2 - stop.STOP_SPEED**2)
+    expected += m.mass_per_disc * GRAVITY * m.slope * x_stop
+    assert v["energy_per_disc"] == pytest.approx(expected, rel=2e-3)
+
+
+def test_force_build_up_matches_the_step_response(metro):
+    """t_a of the stop (10 % of the friction force) equals the 10 % crossing of the same reference
+    stepped in `simulate`: two engines, one brake."""
+    spec, s, run = metro
+    step = simulate.step_response(
+        spec, simulate.StepOptions(step=s.reference, speed=SPEED, t_end=0.4, friction="constant")
+    )
+    friction = step.signals["friction_force"]
+    t10 = float(np.interp(0.1 * s.friction_target, np.maximum.accumulate(friction), step.t))
+    assert run.metrics["delay_time_t_a"] == pytest.approx(t10, abs=3e-3)
+    assert 0 < run.metrics["equivalent_response_time"] < spec.requirements.response_time
+
+
+def test_delay_shifts_the_build_up_and_adds_the_coast(metro):
+    spec, s, run = metro
+    delayed = stop.run(stop.setup(spec, stop.StopOptions(speed=SPEED, delay=0.3)))
+    d, m = delayed.metrics, run.metrics
+    assert d["delay_time_t_a"] - m["delay_time_t_a"] == pytest.approx(0.3, abs=2e-3)
+    acc = GRAVITY * s.vehicle.slope / s.vehicle.rotary_inertia_factor  # gradient, brake released
+    coast = SPEED * 0.3 + 0.5 * acc * 0.3**2
+    v1 = SPEED + acc * 0.3
+    # the coast adds its own distance and, from the higher speed it leaves, (v1^2 - v0^2) / (2 d)
+    extra = coast + (v1**2 - SPEED**2) / (2 * m["mean_deceleration"])
+    assert d["stopping_distance"] - m["stopping_distance"] == pytest.approx(extra, abs=0.1)
+
+
+def test_conventional_calliper_holds_the_design_deceleration_at_mu_min(metro):
+    """Closed form: with F_N set for mu_min, F_brake = (mu / mu_min) F_target after the build-up,
+    so k_r d = (mu / mu_min) (k_r d_design + g s) - g s."""
+    spec, s, run = metro
+    k_r, slope = s.vehicle.rotary_inertia_factor, s.vehicle.slope
+    build_up = stop.build_up(run, s.reference)
+    for mu in (0.3, 0.45):
+        conv = stop.conventional(s, build_up, mu)
+        expected = (
+            (mu / spec.friction.mu_min) * (k_r * s.deceleration + GRAVITY * slope) - GRAVITY * slope
+        ) / k_r
+        assert conv["mean_deceleration"] == pytest.approx(expected, rel=1e-6)
+
+
+def test_sehb_distance_holds_over_mu_the_conventional_does_not():
+    spec = load_spec(METRO).spec
+    result = stop.stop(spec, stop.StopOptions(speed=SPEED), jobs=2)
+    assert [c.mu for c in result.cases] == [0.3, 0.375, 0.45]
+    assert result.spread("sehb") < 0.01
+    assert result.spread("conventional") > 0.3
+    conv = [c.conventional["stopping_distance"] for c in result.cases]
+    assert conv == sorted(conv, reverse=True)  # more friction, shorter stop
+    assert "stopping distance not checked" in " ".join(result.notices)  # not from max speed
+
+
+def test_batch_of_stops_matches_single_stops(metro):
+    spec, s, run = metro
+    other = dataclasses.replace(s, params=dataclasses.replace(s.params, mu=0.45))
+    batch = stop.run_batch([s, other], stop.DEFAULT_RTOL)
+    single = stop.run(other)
+    for got, want in ((batch[0], run.metrics), (batch[1], single.metrics)):
+        assert got["stopping_distance"] == pytest.approx(want["stopping_distance"], abs=0.3)
+        assert got["equivalent_response_time"] == pytest.approx(want["equivalent_response_time"], abs=3e-3)
+        assert got["energy_per_disc"] == pytest.approx(want["energy_per_disc"], rel=2e-3)
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (stop.StopOptions(speed=0.01), "--speed"),
+        (stop.StopOptions(delay=-1.0), "--delay"),
+        (stop.StopOptions(mu=1.5), "--mu"),
+        (stop.StopOptions(rtol=2.0), "--rtol"),
+    ],
+)
+def test_bad_options_are_refused(options, message):
+    with pytest.raises(ValidityError, match=message):
+        options.validate()
+
+
+def test_cli_stop_files_and_errors(sehb, tmp_path):
+    csv = tmp_path / "stop.csv"
+    run = sehb("stop", METRO, "--speed", "40 km/h", "--no-compare", "--json", "--csv", csv)
+    assert run.code == ExitCode.OK, run.err
+    doc = json.loads(run.out)
+    assert doc["passed"] and doc["comparison"]["cases"] == []
+    assert {c["name"] for c in doc["checks"]} >= {"response_time", "adhesion"}
+    header = csv.read_text().splitlines()[0]
+    assert header.startswith("t [s],") and "speed [m/s]" in header and "energy [J]" in header
+    again = sehb("stop", METRO, "--speed", "40 km/h", "--csv", csv)
+    assert again.code == ExitCode.BAD_INPUT and "--force" in again.err
+    for args, field in (
+        (("--delay", "-1 s"), "--delay"),
+        (("--delay", "3 m"), "--delay"),
+        (("--friction", "wet"), "--friction"),
+        (("--speed", "0 km/h"), "--speed"),
+    ):
+        bad = sehb("stop", METRO, *args)
+        assert bad.code == ExitCode.BAD_INPUT, (args, bad.err)
+        assert field in bad.err and "Traceback" not in bad.err
+
+
+def test_prototype_stops_within_the_requirement(sehb):
+    """[PTMC07] Sec. 4: 500 m from 120 km/h; the derived response time against the 0.8 s assumed."""
+    run = sehb("stop", "--no-compare", "--json", timeout=300)
+    assert run.code == ExitCode.OK, run.err
+    doc = json.loads(run.out)
+    m = doc["metrics"]
+    assert m["stopped"] and m["stopping_distance"] < 500.0
+    assert m["equivalent_response_time"] < 0.8
+    # the energy per disc is the sizing's kinetic energy plus the gradient share (NOTES 1: 2.08 MJ)
+    assert m["energy_per_disc"] > 2.08e6
+
+
+@pytest.mark.slow
+def test_prototype_comparison_over_mu(sehb):
+    run = sehb("stop", "--json", timeout=600)
+    assert run.code == ExitCode.OK, run.err
+    comparison = json.loads(run.out)["comparison"]
+    assert comparison["conventional_distance_spread"] > 0.3
+    assert comparison["sehb_distance_spread"] < 0.05
+
+
+def test_reference_is_the_sizing_support_force():
+    spec, _ = resolve(load_spec().spec)
+    s = stop.setup(spec, stop.StopOptions())
+    assert s.reference == pytest.approx(6073.0, abs=0.5)  # paper: F_Sup = 6073 N (NOTES 1)
