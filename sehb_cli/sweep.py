@@ -58,14 +58,17 @@ class Variation:
 _VARY = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*=\s*([a-z]+)\s*\((.*)\)\s*$")
 
 
-def field_reader(name: str) -> Callable[[str], float]:
-    """A reader of one value of ``name`` into SI: a spec field with its units and constraints, or mu."""
+def field_reader(name: str, constrained: bool = True) -> Callable[[str], float]:
+    """A reader of one value of ``name`` into SI: a spec field with its units and (``constrained``)
+    its range, or mu. A spread (a standard deviation) is read with the units only."""
     from typing import Annotated
 
-    from pydantic import TypeAdapter, ValidationError
+    from pydantic import BeforeValidator, TypeAdapter, ValidationError
 
     from sehb_cli.spec import SECTIONS
 
+    if name == MU and not constrained:
+        return lambda text: _number(name, text)
     if name == MU:
 
         def read_mu(text: str) -> float:
@@ -86,7 +89,8 @@ def field_reader(name: str) -> Callable[[str], float]:
     annotation = info.annotation
     if annotation not in (float, float | None):
         raise SpecError(f"--vary {name}: not a continuous quantity; expected a numeric field")
-    adapter: TypeAdapter[Any] = TypeAdapter(Annotated[annotation, *info.metadata])  # type: ignore[valid-type]
+    metadata = [m for m in info.metadata if constrained or isinstance(m, BeforeValidator)]
+    adapter: TypeAdapter[Any] = TypeAdapter(Annotated[annotation, *metadata])  # type: ignore[valid-type]
 
     def read(text: str) -> float:
         try:
@@ -136,6 +140,8 @@ def parse_variation(text: str) -> Variation:
         if not factor > 1:
             raise SpecError(f"--vary {name}: lognormal factor {parts[1]}; expected a number > 1")
         args = (to_si(name, parts[0]), factor)
+    elif kind == "normal":
+        args = (to_si(name, parts[0]), field_reader(name, constrained=False)(parts[1]))
     else:
         args = tuple(to_si(name, p) for p in parts)
     if kind == "normal" and not args[1] > 0:

@@ -1,0 +1,192 @@
+"""`sehb sweep`: distributions, statistics, batched runs against single runs, local and Dask."""
+
+from __future__ import annotations
+
+import csv as csv_module
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from sehb_cli import simulate, stability, sweep
+from sehb_cli.errors import ExitCode, SpecError
+from sehb_cli.io import load_spec
+from sehb_cli.sizing import resolve
+
+METRO = ROOT / "configs" / "metro-car.toml"
+
+
+@pytest.mark.parametrize(
+    ("text", "kind", "args"),
+    [
+        ("mu=uniform(0.3, 0.45)", "uniform", (0.3, 0.45)),
+        ("vehicle.mass=grid(10 t, 13.6 t, 5)", "grid", (10e3, 13.6e3, 5.0)),
+        ("fluid.air_content=normal(0.01, 0.003)", "normal", (0.01, 0.003)),
+        ("controller.gain=values(0.5e-3 1/N, 0.9e-3)", "values", (0.5e-3, 0.9e-3)),
+        ("valve.nominal_flow=lognormal(2 l/min, 1.1)", "lognormal", (2e-3 / 60, 1.1)),
+        ("mu=triangular(0.3, 0.35, 0.45)", "triangular", (0.3, 0.35, 0.45)),
+    ],
+)
+def test_variations_are_read_in_the_fields_units(text, kind, args):
+    v = sweep.parse_variation(text)
+    assert v.kind == kind and v.args == pytest.approx(args)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("mu=uniform(0.3)", "expected uniform(low, high)"),
+        ("mu uniform(0.3, 0.4)", "expected NAME=DIST"),
+        ("mu=gauss(0.3, 0.4)", "expected one of"),
+        ("mu=uniform(0.4, 0.3)", "low < high"),
+        ("mu=uniform(0.3, 1.4)", "friction coefficient in (0, 1]"),
+        ("vehicle.mas=uniform(1 t, 2 t)", "not a spec field"),
+        ("vehicle.mass=uniform(10 m, 12 t)", "is a length"),
+        ("vehicle.discs=grid(2, 4, 3)", "not a continuous quantity"),
+        ("mu=grid(0.3, 0.4, 2.5)", "whole number"),
+        ("mu=normal(0.35, 0)", "standard deviation"),
+        ("mu=lognormal(0.35, 0.9)", "factor"),
+    ],
+)
+def test_bad_variations_name_the_problem(text, message):
+    with pytest.raises(SpecError, match=message.replace("(", r"\(").replace(")", r"\)").replace("]", r"\]")):
+        sweep.parse_variation(text)
+
+
+def test_draw_is_seeded_and_grids_are_factorial():
+    mu = sweep.parse_variation("mu=uniform(0.3, 0.45)")
+    air = sweep.parse_variation("fluid.air_content=normal(0.01, 0.001)")
+    a, b, c = (sweep.draw([mu, air], 50, seed) for seed in (7, 7, 8))
+    assert a.shape == (50, 2) and np.array_equal(a, b) and not np.array_equal(a, c)
+    assert 0.3 <= a[:, 0].min() and a[:, 0].max() <= 0.45
+    g1 = sweep.parse_variation("mu=grid(0.3, 0.45, 4)")
+    g2 = sweep.parse_variation("controller.gain=values(0.5e-3, 0.7e-3, 0.9e-3)")
+    grid = sweep.draw([g1, g2], 999, 0)
+    assert grid.shape == (12, 2) and len({tuple(r) for r in grid}) == 12
+    with pytest.raises(SpecError, match="combines only with grids"):
+        sweep.draw([mu, g2], 10, 0)
+    with pytest.raises(SpecError, match="more than once"):
+        sweep.draw([mu, mu], 10, 0)
+
+
+def test_quantiles_need_the_sample_to_support_them():
+    assert sweep.supported_quantiles(19) == (0.5,)
+    assert sweep.supported_quantiles(20) == (0.05, 0.5, 0.95)
+    assert sweep.supported_quantiles(1000) == sweep.QUANTILES
+
+
+def test_summary_statistics_on_a_known_sample():
+    """Synthetic rows: y = 2 x (rho 1), z independent of x, one never-reached value counts as worst."""
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0, 1, 200)
+    rows = [{"stopping_distance": 2 * v, "mean_deceleration": 1.0 + 0.0 * v} for v in x]
+    rows[5]["stopping_distance"] = None
+    values = np.column_stack([x, rng.uniform(0, 1, 200)])
+    summaries = {s.metric.name: s for s in sweep.summarise(rows, "stop", ["a", "b"], values)}
+    dist = summaries["stopping_distance"]
+    assert dist.missing == 1 and dist.worst[0] == 5 and math.isinf(dist.maximum)
+    assert dist.sensitivity[0][0] == "a" and dist.sensitivity[0][1] > 0.99
+    finite = np.delete(2 * x, 5)
+    assert dist.quantiles["0.5"] == pytest.approx(
+        np.quantile(np.append(finite, np.inf), 0.5, method="inverted_cdf")
+    )
+    assert dist.mean == pytest.approx(finite.mean())
+    assert math.isnan(summaries["mean_deceleration"].sensitivity[0][1])  # a constant has no ranking
+
+
+def test_batched_chunk_equals_single_runs():
+    spec, _ = resolve(load_spec(METRO).spec)
+    options = simulate.StepOptions(step=5000.0)
+    values = np.array([[0.3, 0.002], [0.45, 0.015]])
+    chunk = sweep.Chunk(0, "simulate", spec, options, ("mu", "fluid.air_content"), values)
+    rows = sweep.run_chunk(chunk)
+    for (mu, air), row in zip(values, rows, strict=True):
+        changed = sweep._spec_with(spec, ["fluid.air_content"], [air])
+        single = simulate.step_response(
+            changed, simulate.StepOptions(step=5000.0, mu=mu, friction="constant")
+        )
+        for name in ("settling_time", "rise_time_10_90", "overshoot", "final_deviation"):
+            assert row[name] == pytest.approx(single.metrics[name], abs=2e-3), name
+
+
+def test_stability_sweep_equals_check_stability():
+    spec, _ = resolve(load_spec(METRO).spec)
+    values = np.array([[0.6e-3], [0.9e-3]])
+    rows = sweep.run_chunk(sweep.Chunk(0, "stability", spec, None, ("controller.gain",), values, False))
+    for (gain,), row in zip(values, rows, strict=True):
+        changed = sweep._spec_with(spec, ["controller.gain"], [gain])
+        result = stability.check(changed, numerical=False)
+        assert row["gain_margin"] == pytest.approx(min(result.margin_min, result.margin_max))
+
+
+def test_cli_sweep_reports_and_writes_every_sample(sehb, tmp_path):
+    out = tmp_path / "samples.csv"
+    args = ["sweep", METRO, "--vary", "mu=uniform(0.3, 0.45)", "--vary", "vehicle.mass=uniform(30 t, 40 t)"]
+    run = sehb(*args, "--samples", "40", "--chunk-size", "10", "--step", "5000N", "--csv", out, "--json")
+    assert run.code == ExitCode.OK, run.err
+    doc = json.loads(run.out)
+    assert doc["samples"] == 40 and len(doc["rows"]) == 40 and doc["seed"] == 0
+    assert [f"[{n}/40]" in run.err for n in (10, 20, 30, 40)] == [True] * 4  # plain progress lines
+    overshoot = next(s for s in doc["summary"] if s["metric"] == "overshoot")
+    assert set(overshoot["quantiles"]) == {"0.05", "0.5", "0.95"}
+    # with the step fixed, the mass does nothing to a step response: mu must drive the overshoot
+    assert (
+        overshoot["sensitivity"][0]["parameter"] == "mu" and overshoot["sensitivity"][0]["spearman_rho"] > 0.9
+    )
+    with out.open() as f:
+        table = list(csv_module.reader(f))
+    assert table[0][:3] == ["sample [1]", "mu [1]", "vehicle.mass [kg]"] and len(table) == 41
+    text = sehb(*args, "--samples", "20", "--chunk-size", "20", "--step", "5000N")
+    assert text.code == ExitCode.OK and "Worst samples" in text.out and "Sensitivity" in text.out
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--vary", "mu=uniform(0.3)"), "--vary mu"),
+        (("--vary", "mu=uniform(0.3, 0.4)", "--run", "fly"), "--run"),
+        ((), "nothing varies"),
+        (("--vary", "vehicle.mass=normal(2 t, 10 t)", "--seed", "3"), "vehicle.mass"),
+    ],
+)
+def test_cli_sweep_bad_input(sehb, args, message):
+    run = sehb("sweep", METRO, *args, "--samples", "20", "--jobs", "1")
+    assert run.code == ExitCode.BAD_INPUT, run.err
+    assert message in run.err and "Traceback" not in run.err
+
+
+def test_dask_cluster_gives_the_local_result(sehb):
+    """The same sweep on a local Dask cluster started here: the same chunks, the same numbers."""
+    distributed = pytest.importorskip("distributed")
+    args = [
+        "sweep",
+        METRO,
+        "--vary",
+        "mu=uniform(0.3, 0.45)",
+        "--samples",
+        "20",
+        "--chunk-size",
+        "10",
+        "--json",
+    ]
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        remote = sehb(*args, "--scheduler", cluster.scheduler_address)
+    local = sehb(*args, "--jobs", "1")
+    assert remote.code == local.code == ExitCode.OK, remote.err + local.err
+    a, b = json.loads(remote.out), json.loads(local.out)
+    assert a["executor"].startswith("dask") and b["executor"] == "this process"
+    assert a["rows"] == b["rows"] and a["summary"] == b["summary"]
+
+
+@pytest.mark.slow
+def test_thousand_sample_mu_sweep(sehb):
+    run = sehb("sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "1000", "--json", timeout=900)
+    assert run.code == ExitCode.OK, run.err
+    doc = json.loads(run.out)
+    assert doc["samples"] == 1000 and "[1000/1000]" in run.err
+    settling = next(s for s in doc["summary"] if s["metric"] == "settling_time")
+    assert set(settling["quantiles"]) == {f"{q:g}" for q in sweep.QUANTILES}
