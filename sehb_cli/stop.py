@@ -403,7 +403,7 @@ def conventional(s: StopSetup, build_up: tuple[np.ndarray, np.ndarray], mu: floa
     ts = np.linspace(s.delay, t_stop, 400)
     ys = result.sol(ts)
     forces = np.array([friction_force(t, v) for t, v in zip(ts, ys[:, 0], strict=True)])
-    full = ts >= tb[-1]
+    full = ts >= tb[int(np.argmax(fraction >= BUILD_UP_LEVELS[1]))]  # from 90 %, as for the SEHB
     decel = (forces[:, 0] * veh.lever - veh.mass_per_disc * GRAVITY * veh.slope) / (
         veh.rotary_inertia_factor * veh.mass_per_disc
     )

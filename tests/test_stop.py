@@ -74,7 +74,10 @@ def test_conventional_calliper_holds_the_design_deceleration_at_mu_min(metro):
         expected = (
             (mu / spec.friction.mu_min) * (k_r * s.deceleration + GRAVITY * slope) - GRAVITY * slope
         ) / k_r
-        assert conv["mean_deceleration"] == pytest.approx(expected, rel=1e-6)
+        # the mean runs from 90 % of the build-up on: its last 10 % (tens of ms of a 12 s stop) weighs
+        # well below 0.1 %
+        assert conv["mean_deceleration"] == pytest.approx(expected, rel=1e-3)
+        assert conv["mean_deceleration"] < expected
 
 
 def test_sehb_distance_holds_over_mu_the_conventional_does_not():
