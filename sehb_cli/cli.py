@@ -502,7 +502,10 @@ def sweep(
     chunk_size: Annotated[
         int, typer.Option("--chunk-size", min=1, help="Samples per task (one batch integration).")
     ] = 100,
-    jobs: Annotated[int, typer.Option("--jobs", min=1, help="Local processes.")] = 2,
+    jobs: Annotated[
+        int | None,
+        typer.Option("--jobs", min=1, help="Local processes (default: every core).", show_default=False),
+    ] = None,
     scheduler: Annotated[
         str | None,
         typer.Option(
@@ -566,6 +569,7 @@ def sweep(
         else:
             options = None  # the spec's gain (vary controller.gain to sweep it)
         chunk_list = engine.chunks(run, base, options, variations, values, chunk_size, numerical)
+        workers = jobs or os.cpu_count() or 1
         err = Console(stderr=True, highlight=False)
         plain = not err.is_terminal or bool(os.environ.get("CI"))
         total = len(values)
@@ -578,7 +582,7 @@ def sweep(
                 done += len(chunk.values)
                 err.print(f"[{done}/{total}] samples ({time.perf_counter() - start:.1f} s)")
 
-            results, executor = engine.execute(chunk_list, jobs=jobs, scheduler=scheduler, on_done=on_done)
+            results, executor = engine.execute(chunk_list, jobs=workers, scheduler=scheduler, on_done=on_done)
         else:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
@@ -593,7 +597,7 @@ def sweep(
                 task = progress.add_task(f"sweep ({run})", total=total)
                 results, executor = engine.execute(
                     chunk_list,
-                    jobs=jobs,
+                    jobs=workers,
                     scheduler=scheduler,
                     on_done=lambda chunk: progress.advance(task, len(chunk.values)),
                 )
