@@ -117,9 +117,10 @@ def test_bad_options_are_refused(options, message):
 
 
 def test_cli_stop_files_and_errors(sehb, tmp_path):
-    csv = tmp_path / "stop.csv"
-    run = sehb("stop", METRO, "--speed", "40 km/h", "--no-compare", "--json", "--csv", csv)
+    csv, png = tmp_path / "stop.csv", tmp_path / "stop.png"
+    run = sehb("stop", METRO, "--speed", "40 km/h", "--no-compare", "--json", "--csv", csv, "--plot", png)
     assert run.code == ExitCode.OK, run.err
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     doc = json.loads(run.out)
     assert doc["passed"] and doc["comparison"]["cases"] == []
     assert {c["name"] for c in doc["checks"]} >= {"response_time", "adhesion"}

@@ -138,8 +138,11 @@ def test_cli_sweep_reports_and_writes_every_sample(sehb, tmp_path):
     with out.open() as f:
         table = list(csv_module.reader(f))
     assert table[0][:3] == ["sample [1]", "mu [1]", "vehicle.mass [kg]"] and len(table) == 41
-    text = sehb(*args, "--samples", "20", "--chunk-size", "20", "--step", "5000N")
+    png = tmp_path / "sweep.png"
+    text = sehb(*args, "--samples", "20", "--chunk-size", "20", "--step", "5000N", "--plot", png)
     assert text.code == ExitCode.OK and "Worst samples" in text.out and "Sensitivity" in text.out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sehb(*args, "--samples", "20", "--csv", out).code == ExitCode.BAD_INPUT  # exists, no --force
 
 
 @pytest.mark.parametrize(
