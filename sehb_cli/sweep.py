@@ -582,7 +582,7 @@ def execute(
             ) from None
         try:
             client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             raise SpecError(f"--scheduler: cannot connect to '{scheduler}': {exc}") from None
         try:
             futures = client.map(run_chunk, chunk_list, pure=False)

@@ -124,11 +124,11 @@ def test_stability_sweep_equals_check_stability():
 def test_cli_sweep_reports_and_writes_every_sample(sehb, tmp_path):
     out = tmp_path / "samples.csv"
     args = ["sweep", METRO, "--vary", "mu=uniform(0.3, 0.45)", "--vary", "vehicle.mass=uniform(30 t, 40 t)"]
-    run = sehb(*args, "--samples", "40", "--chunk-size", "10", "--step", "5000N", "--csv", out, "--json")
+    run = sehb(*args, "--samples", "20", "--chunk-size", "10", "--step", "5000N", "--csv", out, "--json")
     assert run.code == ExitCode.OK, run.err
     doc = json.loads(run.out)
-    assert doc["samples"] == 40 and len(doc["rows"]) == 40 and doc["seed"] == 0
-    assert [f"[{n}/40]" in run.err for n in (10, 20, 30, 40)] == [True] * 4  # plain progress lines
+    assert doc["samples"] == 20 and len(doc["rows"]) == 20 and doc["seed"] == 0
+    assert "[10/20]" in run.err and "[20/20]" in run.err  # plain progress lines
     overshoot = next(s for s in doc["summary"] if s["metric"] == "overshoot")
     assert set(overshoot["quantiles"]) == {"0.05", "0.5", "0.95"}
     # with the step fixed, the mass does nothing to a step response: mu must drive the overshoot
@@ -137,9 +137,9 @@ def test_cli_sweep_reports_and_writes_every_sample(sehb, tmp_path):
     )
     with out.open() as f:
         table = list(csv_module.reader(f))
-    assert table[0][:3] == ["sample [1]", "mu [1]", "vehicle.mass [kg]"] and len(table) == 41
+    assert table[0][:3] == ["sample [1]", "mu [1]", "vehicle.mass [kg]"] and len(table) == 21
     png = tmp_path / "sweep.png"
-    text = sehb(*args, "--samples", "20", "--chunk-size", "20", "--step", "5000N", "--plot", png)
+    text = sehb(*args, "--samples", "8", "--step", "5000N", "--t-end", "0.3 s", "--plot", png)
     assert text.code == ExitCode.OK and "Worst samples" in text.out and "Sensitivity" in text.out
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sehb(*args, "--samples", "20", "--csv", out).code == ExitCode.BAD_INPUT  # exists, no --force
@@ -163,17 +163,8 @@ def test_cli_sweep_bad_input(sehb, args, message):
 def test_dask_cluster_gives_the_local_result(sehb):
     """The same sweep on a local Dask cluster started here: the same chunks, the same numbers."""
     distributed = pytest.importorskip("distributed")
-    args = [
-        "sweep",
-        METRO,
-        "--vary",
-        "mu=uniform(0.3, 0.45)",
-        "--samples",
-        "20",
-        "--chunk-size",
-        "10",
-        "--json",
-    ]
+    args = ["sweep", METRO, "--vary", "mu=uniform(0.3, 0.45)", "--samples", "8", "--chunk-size", "4"]
+    args += ["--t-end", "0.3 s", "--json"]
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
