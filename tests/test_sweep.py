@@ -184,3 +184,43 @@ def test_thousand_sample_mu_sweep(sehb):
     assert doc["samples"] == 1000 and "[1000/1000]" in run.err
     settling = next(s for s in doc["summary"] if s["metric"] == "settling_time")
     assert set(settling["quantiles"]) == {f"{q:g}" for q in sweep.QUANTILES}
+
+
+def test_stop_sweep_over_load_is_load_weighed(sehb):
+    """The stop's reference follows each sample's mass: empty and full cars stop alike."""
+    run = sehb(
+        "sweep",
+        METRO,
+        "--run",
+        "stop",
+        "--speed",
+        "40 km/h",
+        "--vary",
+        "vehicle.mass=values(30 t, 40 t)",
+        "--json",
+    )
+    assert run.code == ExitCode.OK, run.err
+    rows = json.loads(run.out)["rows"]
+    assert [r["values"]["vehicle.mass"] for r in rows] == [30e3, 40e3]
+    light, heavy = (r["stopping_distance"] for r in rows)
+    # within 2 %: the supporting piston's seal friction, which the measured force leaves out, adds
+    # relatively more to the smaller force of the lighter car (it stops 1 % shorter)
+    assert light == pytest.approx(heavy, rel=0.02) and light < heavy
+    assert rows[1]["energy_per_disc"] / rows[0]["energy_per_disc"] == pytest.approx(40 / 30, rel=0.01)
+
+
+def test_members_of_a_batch_must_share_the_friction_model():
+    from sehb_cli.model.parameters import batch_key, stack_members
+
+    spec, _ = resolve(load_spec().spec)
+    state_dependent = simulate.step_parameters(spec, simulate.StepOptions(step=5000.0))
+    constant = simulate.step_parameters(spec, simulate.StepOptions(step=5000.0, mu=0.3, friction="constant"))
+    assert batch_key(state_dependent) != batch_key(constant)
+    with pytest.raises(ValueError, match="mu differs"):
+        stack_members([state_dependent, constant])
+    stacked = stack_members(
+        [constant, simulate.step_parameters(spec, simulate.StepOptions(step=4000.0, mu=0.4))]
+    )
+    assert (
+        stacked.batch == 2 and list(stacked.reference) == [5000.0, 4000.0] and list(stacked.mu) == [0.3, 0.4]
+    )
