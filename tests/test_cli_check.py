@@ -77,13 +77,13 @@ def test_known_failures_stay_true(sehb, tmp_path):
     typo.write_text(base + '\n[requirements.known_failures]\ngain_margn = "was unstable"\n')
     empty = tmp_path / "empty.toml"
     empty.write_text(base + '\n[requirements.known_failures]\ngain_margin = " "\n')
-    run = sehb("check", stale, typo, empty, "--jobs", "2")
+    junit = tmp_path / "stale.xml"
+    run = sehb("check", stale, typo, empty, "--jobs", "2", "--junit", junit)
     out = " ".join(run.out.split())
     assert run.code == ExitCode.BAD_INPUT, run.err
     assert "stale.toml: stability: gain_margin:" in out and "remove it from there" in out
     assert "known_failures: gain_margn is not a requirement of this design" in out
     assert "give the reason" in out
     assert "0 of 3 designs pass, 1 fail, 2 invalid" in out
-    junit = tmp_path / "stale.xml"
-    assert sehb("check", stale, "--junit", junit).code == ExitCode.CHECK_FAILED
-    assert int(ET.parse(junit).getroot().find("testsuite").get("failures")) == 1
+    suite = ET.parse(junit).getroot().find("testsuite")
+    assert int(suite.get("failures")) == 1 and int(suite.get("errors")) == 2
