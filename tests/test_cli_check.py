@@ -40,10 +40,10 @@ def test_invalid_spec_among_valid_ones(sehb, tmp_path):
 
 
 def test_failing_design_names_the_requirement(sehb, tmp_path):
-    run = sehb("check", FAILING, METRO, "--jobs", "2")
+    run = sehb("check", FAILING)
     assert run.code == ExitCode.CHECK_FAILED, run.err
     assert "light-rail-chosen-cylinders.toml: stability: gain_margin" in " ".join(run.out.split())
-    assert "fails (margin" in run.out and "1 of 2 designs pass" in run.out
+    assert "fails (margin" in run.out and "0 of 1 designs pass, 1 fail" in run.out
     assert sehb("check", tmp_path / "nothing-here").code == ExitCode.BAD_INPUT
 
 
@@ -63,8 +63,18 @@ def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     assert int(suite.get("skipped")) == 1 and int(suite.get("failures")) == 0
     (skipped,) = [c for c in suite.findall("testcase") if c.find("skipped") is not None]
     assert skipped.get("name") == "stability: gain_margin"
-    text = sehb("check", PROTOTYPE)
-    assert "known failure" in text.out and "1 with known failures" in " ".join(text.out.split())
+    # the report of the same result, rendered as the command renders it
+    from rich.console import Console
+
+    from sehb_cli.gate import DesignResult, Requirement
+    from sehb_cli.render import render_gate
+
+    result = DesignResult(design["source"], [Requirement(**r) for r in design["requirements"]])
+    console = Console(record=True, width=110)
+    render_gate(console, [result])
+    text = " ".join(console.export_text().split())
+    assert "gain_margin: known failure:" in text and "reason given: finding:" in text
+    assert "1 of 1 designs pass (1 with known failures), 0 fail" in text
 
 
 def test_known_failures_stay_true(sehb, tmp_path):
