@@ -41,6 +41,40 @@ JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print one JSON document (SI units) instead of tables.")
 ]
 
+GainOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--gain",
+        help="P gain K_R, e.g. '0.9e-3 1/N' (default: the spec's controller.gain).",
+        show_default=False,
+    ),
+]
+FrictionOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--friction",
+        help="'constant' (mu_min, or --mu) or 'state-dependent' (default: the spec's friction.model).",
+        show_default=False,
+    ),
+]
+MuOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--mu", help="Constant friction coefficient (implies --friction constant).", show_default=False
+    ),
+]
+DirectionOpt = Annotated[
+    str,
+    typer.Option(
+        "--direction", help="'forward' loads the supporting cylinder's forward_side, 'reverse' the other."
+    ),
+]
+PlotOpt = Annotated[
+    Path | None,
+    typer.Option("--plot", help="Write a PNG figure (needs the [plot] extra).", show_default=False),
+]
+ForceOpt = Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")]
+
 
 def _version(value: bool) -> None:
     if value:
@@ -133,6 +167,29 @@ def size(
     raise typer.Exit(int(ExitCode.OK if result.passed else ExitCode.CHECK_FAILED))
 
 
+def _check_choices(friction: str | None, direction: str) -> None:
+    if friction not in (None, "constant", "state-dependent"):
+        raise UnitError(f"--friction: '{friction}'; expected 'constant' or 'state-dependent'")
+    if direction not in ("forward", "reverse"):
+        raise UnitError(f"--direction: '{direction}'; expected 'forward' or 'reverse'")
+
+
+def _report(
+    result: Any, source: str, json_out: bool, render_fn: Any, written: tuple[Path | None, ...]
+) -> None:
+    """Print the result as JSON (with its source) or as the command's report, then the files written."""
+    if json_out:
+        document = result.to_dict()
+        document["source"] = source
+        _print_json(document)
+        return
+    console = _stdout()
+    render_fn(console, result, source)
+    for path in written:
+        if path is not None:
+            console.print(f"wrote {path}")
+
+
 def _quantity_option(text: str | None, si: str, option: str) -> float | None:
     """Read a unit string given to an option ("5000N", "0.6 s"); errors name the option."""
     from sehb_cli.units import parse_quantity
@@ -211,28 +268,9 @@ def simulate(
         ),
     ] = None,
     t_end: Annotated[str, typer.Option("--t-end", help="Simulated time after the step.")] = "0.6 s",
-    gain: Annotated[
-        str | None,
-        typer.Option(
-            "--gain",
-            help="P gain K_R, e.g. '0.9e-3 1/N' (default: the spec's controller.gain).",
-            show_default=False,
-        ),
-    ] = None,
-    friction: Annotated[
-        str | None,
-        typer.Option(
-            "--friction",
-            help="'constant' (mu_min, or --mu) or 'state-dependent' (default: the spec's friction.model).",
-            show_default=False,
-        ),
-    ] = None,
-    mu: Annotated[
-        float | None,
-        typer.Option(
-            "--mu", help="Constant friction coefficient (implies --friction constant).", show_default=False
-        ),
-    ] = None,
+    gain: GainOpt = None,
+    friction: FrictionOpt = None,
+    mu: MuOpt = None,
     mu_change: Annotated[
         str | None,
         typer.Option(
@@ -247,12 +285,7 @@ def simulate(
             "--speed", help="Vehicle speed, e.g. '80 km/h' (default: max_speed).", show_default=False
         ),
     ] = None,
-    direction: Annotated[
-        str,
-        typer.Option(
-            "--direction", help="'forward' loads the supporting cylinder's forward_side, 'reverse' the other."
-        ),
-    ] = "forward",
+    direction: DirectionOpt = "forward",
     method: Annotated[
         str, typer.Option("--method", help="Integrator: rodas4 (stiff, default), dopri5, rk4.")
     ] = "rodas4",
@@ -278,12 +311,9 @@ def simulate(
     csv: Annotated[
         Path | None, typer.Option("--csv", help="Write every state and signal over time.", show_default=False)
     ] = None,
-    plot: Annotated[
-        Path | None,
-        typer.Option("--plot", help="Write a PNG figure (needs the [plot] extra).", show_default=False),
-    ] = None,
+    plot: PlotOpt = None,
     json_out: JsonOpt = False,
-    force: Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """Simulate the closed-loop step response of the nonlinear brake model.
 
@@ -295,10 +325,7 @@ def simulate(
 
     try:
         loaded = io.load_spec(spec)
-        if friction not in (None, "constant", "state-dependent"):
-            raise UnitError(f"--friction: '{friction}'; expected 'constant' or 'state-dependent'")
-        if direction not in ("forward", "reverse"):
-            raise UnitError(f"--direction: '{direction}'; expected 'forward' or 'reverse'")
+        _check_choices(friction, direction)
         step_value = _quantity_option(step, "N", "--step")
         if step_value is None:
             step_value = sizing.size(loaded.spec).value("support_force")
@@ -327,16 +354,7 @@ def simulate(
             )
     except SehbError as error:
         raise _fail(error) from None
-    if json_out:
-        document = response.to_dict()
-        document["source"] = loaded.source
-        _print_json(document)
-    else:
-        console = _stdout()
-        render.render_step_response(console, response, loaded.source)
-        for path in (csv, plot):
-            if path is not None:
-                console.print(f"wrote {path}")
+    _report(response, loaded.source, json_out, render.render_step_response, (csv, plot))
     raise typer.Exit(int(ExitCode.OK if response.passed else ExitCode.CHECK_FAILED))
 
 
@@ -357,34 +375,10 @@ def stop(
             "--delay", help="Delay of the superior control unit from the command to the force reference."
         ),
     ] = "0 s",
-    gain: Annotated[
-        str | None,
-        typer.Option(
-            "--gain",
-            help="P gain K_R, e.g. '0.9e-3 1/N' (default: the spec's controller.gain).",
-            show_default=False,
-        ),
-    ] = None,
-    friction: Annotated[
-        str | None,
-        typer.Option(
-            "--friction",
-            help="'constant' (mu_min, or --mu) or 'state-dependent' (default: the spec's friction.model).",
-            show_default=False,
-        ),
-    ] = None,
-    mu: Annotated[
-        float | None,
-        typer.Option(
-            "--mu", help="Constant friction coefficient (implies --friction constant).", show_default=False
-        ),
-    ] = None,
-    direction: Annotated[
-        str,
-        typer.Option(
-            "--direction", help="'forward' loads the supporting cylinder's forward_side, 'reverse' the other."
-        ),
-    ] = "forward",
+    gain: GainOpt = None,
+    friction: FrictionOpt = None,
+    mu: MuOpt = None,
+    direction: DirectionOpt = "forward",
     compare: Annotated[
         bool,
         typer.Option(
@@ -399,12 +393,9 @@ def stop(
         Path | None,
         typer.Option("--csv", help="Write every state and signal over the stop.", show_default=False),
     ] = None,
-    plot: Annotated[
-        Path | None,
-        typer.Option("--plot", help="Write a PNG figure (needs the [plot] extra).", show_default=False),
-    ] = None,
+    plot: PlotOpt = None,
     json_out: JsonOpt = False,
-    force: Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """Simulate a whole stop from speed to standstill: the brake coupled to the vehicle.
 
@@ -419,10 +410,7 @@ def stop(
 
     try:
         loaded = io.load_spec(spec)
-        if friction not in (None, "constant", "state-dependent"):
-            raise UnitError(f"--friction: '{friction}'; expected 'constant' or 'state-dependent'")
-        if direction not in ("forward", "reverse"):
-            raise UnitError(f"--direction: '{direction}'; expected 'forward' or 'reverse'")
+        _check_choices(friction, direction)
         for path in (csv, plot):
             if path is not None:
                 io.refuse_overwrite(path, force)
@@ -445,16 +433,7 @@ def stop(
             plots.stop_figure(result, plot, force=force, title=f"SEHB stop ({loaded.source})")
     except SehbError as error:
         raise _fail(error) from None
-    if json_out:
-        document = result.to_dict()
-        document["source"] = loaded.source
-        _print_json(document)
-    else:
-        console = _stdout()
-        render.render_stop(console, result, loaded.source)
-        for path in (csv, plot):
-            if path is not None:
-                console.print(f"wrote {path}")
+    _report(result, loaded.source, json_out, render.render_stop, (csv, plot))
     raise typer.Exit(int(ExitCode.OK if result.passed else ExitCode.CHECK_FAILED))
 
 
@@ -523,7 +502,7 @@ def sweep(
         ),
     ] = None,
     json_out: JsonOpt = False,
-    force: Annotated[bool, typer.Option("--force", help="Overwrite --csv and --plot files.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """Run simulate, stop or check-stability over parameter distributions or grids.
 
@@ -622,16 +601,7 @@ def sweep(
             plots.sweep_figure(result, plot, force=force, title=f"SEHB sweep ({loaded.source})")
     except SehbError as error:
         raise _fail(error) from None
-    if json_out:
-        document = result.to_dict()
-        document["source"] = loaded.source
-        _print_json(document)
-    else:
-        console = _stdout()
-        render.render_sweep(console, result, loaded.source)
-        for path in (csv, plot):
-            if path is not None:
-                console.print(f"wrote {path}")
+    _report(result, loaded.source, json_out, render.render_sweep, (csv, plot))
     raise typer.Exit(int(ExitCode.OK))
 
 

@@ -20,6 +20,17 @@ def _pyplot() -> Any:
     return plt
 
 
+def _save(plt: Any, fig: Any, path: Path, title: str, dpi: int = 110) -> None:
+    fig.suptitle(title)
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be written: {exc}") from None
+    finally:
+        plt.close(fig)
+
+
 def step_response_figure(response: Any, path: Path, *, force: bool = False, title: str = "") -> None:
     """Forces, pressures and valve opening of a step response, as in [PTMC07] Fig. 10."""
     refuse_overwrite(path, force)
@@ -52,14 +63,7 @@ def step_response_figure(response: Any, path: Path, *, force: bool = False, titl
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="best")
-    fig.suptitle(title or "SEHB step response")
-    fig.tight_layout()
-    try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot be written: {exc}") from None
-    finally:
-        plt.close(fig)
+    _save(plt, fig, path, title or "SEHB step response")
 
 
 def stop_figure(result: Any, path: Path, *, force: bool = False, title: str = "") -> None:
@@ -83,14 +87,7 @@ def stop_figure(result: Any, path: Path, *, force: bool = False, title: str = ""
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="best")
-    fig.suptitle(title or "SEHB stop")
-    fig.tight_layout()
-    try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot be written: {exc}") from None
-    finally:
-        plt.close(fig)
+    _save(plt, fig, path, title or "SEHB stop")
 
 
 def sweep_figure(result: Any, path: Path, *, force: bool = False, title: str = "") -> None:
@@ -119,11 +116,4 @@ def sweep_figure(result: Any, path: Path, *, force: bool = False, title: str = "
         row[1].set_ylabel(label)
         for ax in row:
             ax.grid(True, alpha=0.3)
-    fig.suptitle(title or "SEHB sweep")
-    fig.tight_layout()
-    try:
-        fig.savefig(path, dpi=100)
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot be written: {exc}") from None
-    finally:
-        plt.close(fig)
+    _save(plt, fig, path, title or "SEHB sweep", dpi=100)

@@ -365,6 +365,26 @@ class BatchResponse:
     integrator: dict[str, Any]
 
 
+def _integrate_batch(
+    params: BrakeParameters, options: StepOptions, t_eval: np.ndarray | None
+) -> tuple[Any, Any]:
+    """One batched RODAS4 integration of the step from the released brake (rtol, atol as a single run)."""
+    model = BrakeModel(params)
+    atol = options.atol if options.atol is not None else options.rtol
+    result = solve_batch(
+        model.rhs,
+        (0.0, options.t_end),
+        model.initial_state(),
+        t_eval=t_eval,
+        rtol=options.rtol,
+        atol=atol * SCALES,
+        jac_sparsity=JAC_SPARSITY,
+    )
+    if not result.success.all():
+        raise IntegrationError(f"integration failed (rodas4 batch): {result.message}")
+    return model, result
+
+
 def step_response_batch(
     spec: Spec, options: StepOptions, t_eval: np.ndarray | None = None, **arrays: Any
 ) -> BatchResponse:
@@ -380,19 +400,7 @@ def step_response_batch(
         raise ValidityError("a batch runs with --method rodas4 and without --mu-change")
     spec, _ = resolve(spec)
     params = step_parameters(spec, options).stack(**arrays)
-    model = BrakeModel(params)
-    atol = options.atol if options.atol is not None else options.rtol
-    result = solve_batch(
-        model.rhs,
-        (0.0, options.t_end),
-        model.initial_state(),
-        t_eval=t_eval,
-        rtol=options.rtol,
-        atol=atol * SCALES,
-        jac_sparsity=JAC_SPARSITY,
-    )
-    if not result.success.all():
-        raise IntegrationError(f"integration failed (rodas4 batch): {result.message}")
+    model, result = _integrate_batch(params, options, t_eval)
     y_end = result.y[-1]
     force = y_end[:, INDEX["p_a"]] * params.area_a - y_end[:, INDEX["p_b"]] * params.area_b
     return BatchResponse(options, params, result.t, result.y, force, result.stats())
@@ -409,21 +417,9 @@ def batch_metrics(specs: list[Spec], options: StepOptions, params: BrakeParamete
     options.validate()
     if options.method != "rodas4" or options.mu_change is not None or options.valve_open is not None:
         raise ValidityError("a batch runs closed loop with --method rodas4 and without --mu-change")
-    model = BrakeModel(params)
     m = params.batch or 1
-    atol = options.atol if options.atol is not None else options.rtol
     grid = np.linspace(0.0, options.t_end, max(2, int(round(options.t_end / SAMPLE_INTERVAL)) + 1))
-    result = solve_batch(
-        model.rhs,
-        (0.0, options.t_end),
-        model.initial_state(),
-        t_eval=grid,
-        rtol=options.rtol,
-        atol=atol * SCALES,
-        jac_sparsity=JAC_SPARSITY,
-    )
-    if not result.success.all():
-        raise IntegrationError(f"integration failed (rodas4 batch): {result.message}")
+    model, result = _integrate_batch(params, options, grid)
     k = len(grid)
     member_major = np.ascontiguousarray(result.y.transpose(1, 0, 2)).reshape(m * k, -1)
     signals = {name: np.asarray(v).reshape(m, k) for name, v in model.signals(0.0, member_major).items()}
