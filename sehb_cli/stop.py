@@ -256,6 +256,9 @@ def stop_metrics(
         "force_deviation_max": float(np.max(np.abs(support[steady] / s.reference - 1.0))),
         "friction_force_mean": float(friction[braked].mean()),
         "support_force_mean": float(support[braked].mean()),
+        "support_seal_force_mean": float(signals["support_seal_force"][braked].mean()),
+        "support_spring_force_mean": float(signals["support_spring_force"][braked].mean()),
+        "support_stop_force_mean": float(signals["support_stop_force"][braked].mean()),
         "peak_support_pressure": float(max(y[:, INDEX["p_a"]].max(), y[:, INDEX["p_b"]].max())),
     }
 
@@ -601,11 +604,17 @@ def stop(spec: Spec, options: StopOptions, jobs: int = 1) -> StopResult:
     if m["mean_deceleration"] is not None and abs(m["mean_deceleration"] / s.deceleration - 1) > 0.01:
         excess = (m["mean_deceleration"] / s.deceleration - 1) * 100
         drive = m["friction_force_mean"] / s.spec.calliper.ratio
+        parts = [
+            (m["support_seal_force_mean"], "seal friction"),
+            (m["support_spring_force_mean"], "centring springs"),
+            (m["support_stop_force_mean"], "end stops"),
+        ]
+        ranked = sorted(parts, key=lambda p: -abs(p[0]))
+        shares = ", ".join(f"{name} {value:,.0f} N" for value, name in ranked if abs(value) >= 0.5)
         note = (
             f"mean deceleration {excess:+.1f} % from the design: the controller holds the supporting "
-            f"force measured from the chamber pressures ({m['support_force_mean']:,.0f} N mean), while "
-            f"the friction force also carries the supporting piston's seal friction and springs "
-            f"(friction force / i_L {drive:,.0f} N)"
+            f"force measured from the chamber pressures ({m['support_force_mean']:,.0f} N mean); the "
+            f"friction force / i_L ({drive:,.0f} N mean) also carries the supporting piston's {shares}"
         )
         if m["force_deviation_max"] > 0.02:
             note += f", and the force hunts by up to {m['force_deviation_max'] * 100:.0f} %"

@@ -37,6 +37,18 @@ def test_energy_per_disc_is_kinetic_plus_gradient(metro):
     assert v["energy_per_disc"] == pytest.approx(expected, rel=2e-3)
 
 
+def test_supporting_piston_force_balance(metro):
+    """Over the stop, the friction force / i_L is the measured force plus what the measurement leaves
+    out (seal friction, centring springs, end stops); the piston's mean acceleration is nil."""
+    _, s, run = metro
+    m = run.metrics
+    carried = m["support_force_mean"] + m["support_seal_force_mean"] + m["support_spring_force_mean"]
+    carried += m["support_stop_force_mean"]
+    assert m["friction_force_mean"] / s.spec.calliper.ratio == pytest.approx(carried, abs=2.0)
+    # on the metro car the centring springs carry most of the difference (the piston sits off centre)
+    assert m["support_spring_force_mean"] > 10 * abs(m["support_seal_force_mean"])
+
+
 def test_force_build_up_matches_the_step_response(metro):
     """t_a of the stop (10 % of the friction force) equals the 10 % crossing of the same reference
     stepped in `simulate`: two engines, one brake."""
