@@ -20,6 +20,12 @@ def _pyplot() -> Any:
     return plt
 
 
+def _finish(axes: Any) -> None:
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+
+
 def _save(plt: Any, fig: Any, path: Path, title: str, dpi: int = 110) -> None:
     fig.suptitle(title)
     fig.tight_layout()
@@ -60,9 +66,7 @@ def step_response_figure(response: Any, path: Path, *, force: bool = False, titl
             for ax in axes:
                 ax.axvline(value * 1e3, color="grey", lw=0.6, ls="--")
             axes[0].annotate(name.replace("_", " "), (value * 1e3, 0), rotation=90, fontsize=7, va="bottom")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
+    _finish(axes)
     _save(plt, fig, path, title or "SEHB step response")
 
 
@@ -84,9 +88,7 @@ def stop_figure(result: Any, path: Path, *, force: bool = False, title: str = ""
     axes[3].plot(t, s["pad_pressure"] / 1e5, label="pad pressure [bar]")
     axes[3].plot(t, s["sliding_speed"], label="sliding speed [m/s]")
     axes[3].set_xlabel("time after the brake command [s]")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
+    _finish(axes)
     _save(plt, fig, path, title or "SEHB stop")
 
 

@@ -187,6 +187,18 @@ METRIC_ROWS = (
 )
 
 
+def metrics_table(title: str, rows, metrics: dict, text) -> Table:
+    """One row per (name, label, SI unit) of ``rows``: the label, the value and unit ``text`` shows."""
+    table = Table(title=title, title_justify="left", show_edge=False, pad_edge=False)
+    table.add_column("metric", style="bold", no_wrap=True)
+    table.add_column("value", justify="right", no_wrap=True)
+    table.add_column("unit", no_wrap=True)
+    for name, label, unit in rows:
+        number, shown = text(metrics.get(name), unit)
+        table.add_row(label, number, shown)
+    return table
+
+
 def _metric_text(value, unit: str) -> tuple[str, str]:
     if value is None:
         return "never", ""
@@ -215,14 +227,7 @@ def render_step_response(console: Console, response, source: str) -> None:
         f"{response.params.gain:g} 1/N, {friction}, {o.direction} travel, sliding speed "
         f"{response.params.sliding_speed:.2f} m/s, {o.t_end:g} s"
     )
-    table = Table(title="Response", title_justify="left", show_edge=False, pad_edge=False)
-    table.add_column("metric", style="bold", no_wrap=True)
-    table.add_column("value", justify="right", no_wrap=True)
-    table.add_column("unit", no_wrap=True)
-    for name, label, unit in METRIC_ROWS:
-        number, shown = _metric_text(response.metrics.get(name), unit)
-        table.add_row(label, number, shown)
-    console.print(table)
+    console.print(metrics_table("Response", METRIC_ROWS, response.metrics, _metric_text))
     console.print(
         terminal_plot(response.t, response.signals["support_force"], response.signals["opening"], o.step)
     )
@@ -567,14 +572,7 @@ def render_stop(console: Console, result, source: str) -> None:
         f"{s.deceleration:.3f} m/s^2, new wheel), {friction}, gain {s.params.gain:g} 1/N, "
         f"{result.options.direction} travel"
     )
-    table = Table(title="Stop", title_justify="left", show_edge=False, pad_edge=False)
-    table.add_column("metric", style="bold", no_wrap=True)
-    table.add_column("value", justify="right", no_wrap=True)
-    table.add_column("unit", no_wrap=True)
-    for name, label, unit in STOP_ROWS:
-        number, shown = _stop_metric(m.get(name), unit)
-        table.add_row(label, number, shown)
-    console.print(table)
+    console.print(metrics_table("Stop", STOP_ROWS, m, _stop_metric))
     run = result.run
     console.print(stop_plot(run.t, run.speed, run.signals["deceleration"], s.deceleration))
     if result.cases:
