@@ -38,6 +38,7 @@ from sehb_cli.model.vehicle import DISC, DISTANCE, ENERGY, SPEED, disc_sparsity,
 from sehb_cli.ode import compiled
 from sehb_cli.physics import thermal
 from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.resolved import Design
 from sehb_cli.sizing import Check
 from sehb_cli.spec import Duty, Spec
 from sehb_cli.stop import StopOptions, StopSetup, setup
@@ -319,7 +320,7 @@ class DutySetup:
         return float(self.base[core.INITIAL_TEMPERATURE])
 
 
-def duty_setup(spec: Spec, p: DutyPlan) -> DutySetup:
+def duty_setup(spec: Spec | Design, p: DutyPlan) -> DutySetup:
     s = setup(spec, StopOptions(speed=p.stop_speed))
     onset, rate, floor = p.fade
     params = dataclasses.replace(
@@ -507,6 +508,29 @@ def run_drag(
     }
 
 
+DUTY_UNITS = {
+    "t": "s",
+    "brake": "1",
+    "case": "1",
+    "stop": "1",
+    "speed": "m/s",
+    "distance": "m",
+    "energy": "J",
+    "disc_surface_temperature": "K",
+    "disc_bulk_temperature": "K",
+    "friction_force": "N",
+    "mu": "1",
+    "fade": "1",
+    "pad_pressure": "Pa",
+    "friction_power": "W",
+    "disc_heat_input": "W",
+    "disc_cooling": "W",
+    "disc_mean_temperature": "K",
+    "deceleration": "m/s^2",
+}
+"""SI units of the columns of a duty's CSV (:meth:`DutyResult.table`)."""
+
+
 @dataclass
 class DutyResult:
     """Both brakes' duty, the closed forms beside it, the checks."""
@@ -559,6 +583,10 @@ class DutyResult:
         """The temperature trajectories of both brakes, one after the other (column ``brake``)."""
         parts = [self.traces[b] for b in BRAKES if b in self.traces]
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+    def units(self) -> dict[str, str]:
+        """SI units of the columns of :meth:`table` (the CSV header)."""
+        return DUTY_UNITS
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of ``sehb duty --json`` (SI units; temperatures in K)."""
@@ -641,10 +669,13 @@ def disc_notice(spec: Spec) -> str:
     )
 
 
-def duty(spec: Spec, options: DutyOptions, progress: Callable[[str], None] | None = None) -> DutyResult:
+def duty(
+    spec: Spec | Design, options: DutyOptions, progress: Callable[[str], None] | None = None
+) -> DutyResult:
     """Run the duty with the SEHB and with the conventional calliper."""
-    p = plan(spec, options)
-    ds = duty_setup(spec, p)
+    design = Design.of(spec)
+    p = plan(design.spec, options)
+    ds = duty_setup(design, p)
     stops: dict[str, list[dict[str, Any]]] = {}
     drags: dict[str, dict[str, Any] | None] = {}
     traces: dict[str, dict[str, np.ndarray]] = {}

@@ -74,3 +74,22 @@ class IntegrationError(SehbError, RuntimeError):
     """A numerical integration failed."""
 
     exit_code = ExitCode.INTEGRATION_FAILED
+
+
+def unexpected(exc: Exception) -> SehbError:
+    """An exception no command turned into a SehbError: an input that drove the numerics into an
+    arithmetic failure is bad input (exit 2); anything else is a bug (exit 4)."""
+    import sys
+
+    numpy = sys.modules.get("numpy")
+    numeric = isinstance(exc, (ArithmeticError, MemoryError)) or (
+        numpy is not None and isinstance(exc, numpy.linalg.LinAlgError)
+    )
+    if numeric:
+        return SehbError(
+            f"the input drives the computation into a numerical failure ({type(exc).__name__}: {exc}); "
+            "check the values against the plausible ranges (docs/spec-reference.md)"
+        )
+    error = SehbError(f"internal error, please report it with the spec: {type(exc).__name__}: {exc}")
+    error.exit_code = ExitCode.INTERNAL_ERROR
+    return error

@@ -424,7 +424,7 @@ def fit(
     ``starts`` starts (the given values, then seeded draws within the bounds)."""
     from scipy.optimize import least_squares
 
-    from sehb_cli.sizing import resolve
+    from sehb_cli.resolved import Design
 
     if not parameters:
         raise SpecError("--param: no parameter to fit; name at least one spec field", field="--param")
@@ -432,7 +432,7 @@ def fit(
     if len(set(names)) != len(names):
         raise SpecError(f"--param: a parameter is named twice ({', '.join(names)})", field="--param")
     begin = time.perf_counter()
-    spec, _ = resolve(spec)
+    spec = Design.of(spec).spec
     evaluator = Evaluator(spec, parameters, data, rtol)
     lo = np.log([p.lower for p in parameters])
     hi = np.log([p.upper for p in parameters])

@@ -40,6 +40,7 @@ from sehb_cli.fit import (
     LIMIT_METRICS,
     TIME_METRICS,
     EventTarget,
+    FitData,
     LimitTarget,
     Parameter,
     Series,
@@ -349,3 +350,60 @@ def parse_parameter(text: str, spec: Any, where: str = "--param") -> Parameter:
     if lower <= 0:
         raise SpecError(f"{where} {name}: lower bound {lower:.4g}; expected > 0", field=where)
     return Parameter(name, float(value), float(lower), float(upper), unit)
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Every data file of one fit read together: the data, the parameters to fit (``--param``
+    texts, a file's ``[fit]`` entries first) and the number of starts a file asks for."""
+
+    data: FitData
+    parameters: tuple[str, ...]
+    starts: int | None
+
+
+def read_all(
+    paths: list[Path],
+    params: list[str],
+    step: float | None = None,
+    step_at: float | None = None,
+    signals: list[str] | None = None,
+) -> Measured:
+    """Read the ``--data`` files of ``sehb fit``: the TOMLs of events, limits and settings first
+    (their step, step time, duration and starts unless the command line gives them), then the CSV
+    time series, each on the step's clock. A ``--param`` replaces a file's ``[fit]`` entry of the
+    same field. ``step`` and ``step_at`` are SI (None: from a file)."""
+    if not paths:
+        raise UnitError(
+            "--data: no data given; expected a CSV time series or a TOML of events", field="--data"
+        )
+    series: list[Series] = []
+    events: list[Any] = []
+    limits: list[Any] = []
+    names, files = list(params), []
+    duration, starts = None, None
+    given = {text.partition("=")[0].strip() for text in params}  # --param overrides the file's
+    for path in (p for p in paths if p.suffix.lower() == ".toml"):
+        read = read_events(path)
+        events += read.events
+        limits += read.limits
+        names = [t for t in read.parameters if t.partition("=")[0].strip() not in given] + names
+        step = step if step is not None else read.step
+        step_at = step_at if step_at is not None else read.at
+        duration = read.duration if read.duration is not None else duration
+        starts = read.starts if read.starts is not None else starts
+    for path in paths:
+        if path.suffix.lower() != ".toml":
+            if not path.is_file():
+                raise UnitError(f"--data {path}: no such file", field="--data")
+            series += read_series(path, step_at or 0.0, signals or None)
+        files.append((str(path), sha256(path)))
+    if step is None:
+        raise UnitError(
+            "--step: the step applied is not given; expected --step 5000N or [step] force", field="--step"
+        )
+    t_end = max(
+        [duration or 0.0, DEFAULT_DURATION if duration is None else 0.0] + [float(s.t[-1]) for s in series]
+    )
+    data = FitData(step, t_end, tuple(events), tuple(limits), tuple(series), tuple(files))
+    return Measured(data, tuple(names), starts)

@@ -12,11 +12,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from sehb_cli import simulate, sizing, stability
+from sehb_cli import simulate, stability
 from sehb_cli.errors import SehbError, SpecError
+from sehb_cli.resolved import Design
 from sehb_cli.sizing import Check
 from sehb_cli.spec import Spec
 
@@ -109,13 +111,14 @@ def _mark_known(result: DesignResult, known: dict[str, str]) -> None:
 GROUPS = ("sizing", "self-energisation", "stability", "step response", "thermal", "train")
 
 
-def evaluate(spec: Spec, source: str = "") -> DesignResult:
+def evaluate(spec: Spec | Design, source: str = "") -> DesignResult:
     """Every requirement of one design (an error of a later stage is recorded, not raised)."""
     start = time.perf_counter()
     result = DesignResult(source)
-    req = spec.requirements
     try:
-        sized = sizing.size(spec)
+        design = Design.of(spec)
+        spec, sized = design.spec, design.sizing
+        req = spec.requirements
         result.requirements += [Requirement.from_check("sizing", c) for c in sized.checks]
         se_checks = [c for c in sized.checks if c.name.startswith("self_energisation")]
         se_margin = min(c.margin for c in se_checks)
@@ -133,7 +136,7 @@ def evaluate(spec: Spec, source: str = "") -> DesignResult:
                 ),
             )
         )
-        stab = stability.check(spec)
+        stab = stability.check(design)
         gain_margin = min(stab.margin_min, stab.margin_max)
         result.requirements.append(
             Requirement.from_check(
@@ -159,7 +162,7 @@ def evaluate(spec: Spec, source: str = "") -> DesignResult:
                 ("", simulate.StepOptions(step=force)),
                 ("_mu_max", simulate.StepOptions(step=force, mu=spec.friction.mu_max, friction="constant")),
             ):
-                response = simulate.step_response(spec, options)
+                response = simulate.step_response(design, options)
                 prefix = f"step_{force:.0f}N{suffix}."
                 result.requirements += [
                     Requirement.from_check("step response", c, prefix) for c in response.checks
@@ -167,7 +170,7 @@ def evaluate(spec: Spec, source: str = "") -> DesignResult:
         if spec.duty is not None:
             from sehb_cli import duty
 
-            thermal = duty.duty(spec, duty.DutyOptions(fade="spec"))
+            thermal = duty.duty(design, duty.DutyOptions(fade="spec"))
             result.requirements += [Requirement.from_check("thermal", c) for c in thermal.checks]
         _mark_known(result, req.known_failures)
     except SehbError as error:
@@ -206,3 +209,74 @@ def evaluate_train(path: Any) -> DesignResult:
         result.error, result.error_code = str(error), int(error.exit_code)
     result.wall_time = time.perf_counter() - start
     return result
+
+
+def evaluate_file(path: str) -> DesignResult:
+    """Gate one spec or train file; its failure is recorded, not raised (a module-level function, so
+    that worker processes can run it)."""
+    from pathlib import Path
+
+    from sehb_cli import io
+    from sehb_cli.errors import unexpected
+
+    try:
+        if is_train_file(Path(path)):  # a top-level [train] table: the train's requirements
+            return evaluate_train(Path(path))
+        loaded = io.load_spec(Path(path))
+        return evaluate(loaded.spec, path)
+    except SehbError as error:
+        return DesignResult(path, error=str(error), error_code=int(error.exit_code))
+    except Exception as exc:  # noqa: BLE001 - one design's failure does not hide the others
+        failure = unexpected(exc)
+        return DesignResult(path, error=f"{path}: {failure}", error_code=int(failure.exit_code))
+
+
+def evaluate_many(
+    paths: list[str],
+    jobs: int = 1,
+    on_start: Callable[[str], None] | None = None,
+    on_done: Callable[[int, DesignResult], None] | None = None,
+) -> list[DesignResult]:
+    """Gate every file, in order: one after the other, or in ``jobs`` processes (the compiled core
+    loaded here first, so that the workers load it and do not compile it silently). ``on_start``
+    is told each path as it starts (one at a time only), ``on_done`` (count done, result) as each
+    ends."""
+    import os
+
+    results: list[DesignResult] = []
+
+    def done(result: DesignResult) -> None:
+        results.append(result)
+        if on_done is not None:
+            on_done(len(results), result)
+
+    if jobs > 1 and len(paths) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        from sehb_cli import io
+        from sehb_cli.ode.compiled import limit_threads
+
+        simulate.warm_up(io.load_spec().spec)  # the built-in prototype
+        threads = max(1, (os.cpu_count() or 1) // jobs)
+        with ProcessPoolExecutor(max_workers=jobs, initializer=limit_threads, initargs=(threads,)) as pool:
+            for result in pool.map(evaluate_file, paths):
+                done(result)
+        return results
+    for path in paths:
+        if on_start is not None:
+            on_start(path)
+        done(evaluate_file(path))
+    return results
+
+
+def summary(results: list[DesignResult]) -> dict[str, Any]:
+    """The JSON document of ``sehb check --json`` (a public contract), without its error part."""
+    return {
+        "designs": [r.to_dict() for r in results],
+        "passed": all(r.passed for r in results),
+        "summary": {
+            "designs": len(results),
+            "passed": sum(r.passed for r in results),
+            "invalid": sum(r.invalid for r in results),
+        },
+    }

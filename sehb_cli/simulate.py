@@ -21,7 +21,8 @@ from sehb_cli.model import brake, core
 from sehb_cli.model.brake import INDEX, JAC_SPARSITY, SCALES, STATES, BrakeModel
 from sehb_cli.model.parameters import BrakeParameters, from_spec
 from sehb_cli.ode import METHODS, Event, compiled, solve
-from sehb_cli.sizing import Check, friction_model, resolve
+from sehb_cli.resolved import Design
+from sehb_cli.sizing import Check, friction_model
 from sehb_cli.spec import Spec
 
 DEFAULT_METHOD = "rodas4"
@@ -182,6 +183,12 @@ class StepResponse:
         columns.update(self.signals)
         return columns
 
+    def units(self) -> dict[str, str]:
+        """SI units of the columns of :meth:`table` (the CSV header)."""
+        from sehb_cli.model.columns import CSV_UNITS
+
+        return CSV_UNITS
+
 
 def step_parameters(spec: Spec, options: StepOptions) -> BrakeParameters:
     """Model parameters for the options: the friction model, the gain, the direction, the speed."""
@@ -300,10 +307,10 @@ def _integrate_segments(segments, y, options: StepOptions):
     return t, states, signals, events, stats
 
 
-def step_response(spec: Spec, options: StepOptions) -> StepResponse:
+def step_response(spec: Spec | Design, options: StepOptions) -> StepResponse:
     """Simulate the closed-loop step of the supporting-force reference from a released brake."""
     options.validate()
-    spec, _ = resolve(spec)
+    spec = Design.of(spec).spec
     params = step_parameters(spec, options)
     segments = [(0.0, options.t_end, params)]
     notices = []
@@ -660,7 +667,7 @@ def _grid(t_end: float) -> np.ndarray:
 
 
 def step_response_batch(
-    spec: Spec, options: StepOptions, t_eval: np.ndarray | None = None, **arrays: Any
+    spec: Spec | Design, options: StepOptions, t_eval: np.ndarray | None = None, **arrays: Any
 ) -> BatchResponse:
     """Integrate one step response for each member of a parameter batch.
 
@@ -672,7 +679,7 @@ def step_response_batch(
     options.validate()
     if options.method != "rodas4" or options.mu_change is not None:
         raise ValidityError("a batch runs with --method rodas4 and without --mu-change")
-    spec, _ = resolve(spec)
+    spec = Design.of(spec).spec
     params = step_parameters(spec, options).stack(**arrays)
     grid = np.array([0.0, options.t_end]) if t_eval is None else np.asarray(t_eval, dtype=float)
     model, result = _integrate_batch(params, options, grid)
@@ -718,13 +725,14 @@ def batch_metrics(specs: list[Spec], options: StepOptions, params: BrakeParamete
     return out
 
 
-def warm_up(spec: Spec) -> None:
+def warm_up(spec: Spec | Design) -> None:
     """Compile (or load from numba's cache) every part of the compiled core up front: a short step
     of ``spec``, alone and as a batch, and the linearisation (the commands compile each part where
     they first need it; this is for an installation that compiles all at once). The integrator's
     signature does not depend on the problem (a C callback's address), so this covers the stop and
     the duty too."""
     options = StepOptions(step=1000.0, t_end=0.01)
+    spec = Design.of(spec)
     response = step_response(spec, options)
     step_response_batch(spec, options, t_eval=np.array([0.0, 0.01]), gain=np.array([5e-4, 1e-3]))
     model = BrakeModel(response.params)

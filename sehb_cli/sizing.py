@@ -282,9 +282,13 @@ def support_force_demand(spec: Spec) -> float:
 # --- the sizing chain ------------------------------------------------------------------------------
 
 
-def size(spec: Spec) -> SizingResult:
-    """Size the brake: every quantity of the chain and every design check ([PTMC07] Sec. 4)."""
-    spec, choices = resolve(spec)
+def size(spec: Spec, resolved: tuple[Choice, ...] | None = None) -> SizingResult:
+    """Size the brake: every quantity of the chain and every design check ([PTMC07] Sec. 4).
+
+    ``resolved``: the choices of a spec that :func:`resolve` has already resolved (a
+    :class:`~sehb_cli.resolved.Design`), which is then not resolved again.
+    """
+    spec, choices = resolve(spec) if resolved is None else (spec, resolved)
     veh, req, fr = spec.vehicle, spec.requirements, spec.friction
     sup, act, acc = spec.support_cylinder, spec.actuator, spec.accumulators
     assert sup.bore is not None and sup.rod is not None and act.bore is not None and act.rod is not None

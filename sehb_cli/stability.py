@@ -37,7 +37,8 @@ from sehb_cli.model.parameters import BrakeParameters, from_spec, stack_members
 from sehb_cli.ode import compiled
 from sehb_cli.physics import brake, linear
 from sehb_cli.physics import hydraulics as hy
-from sehb_cli.sizing import friction_model, resolve, size
+from sehb_cli.resolved import Design
+from sehb_cli.sizing import friction_model
 from sehb_cli.spec import Spec
 
 FORCE_FRACTIONS = (0.05, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 1.0)
@@ -500,7 +501,7 @@ def build_up_rate(params: BrakeParameters, mu: float, force: float) -> float:
 
 
 def check(
-    spec: Spec,
+    spec: Spec | Design,
     gain: float | None = None,
     numerical: bool = True,
     seal: bool = True,
@@ -518,11 +519,12 @@ def check(
         if progress is not None:
             progress(text)
 
-    spec, _ = resolve(spec)
+    design = Design.of(spec)
+    spec = design.spec
     k = spec.controller.gain if gain is None else gain
     if not (k > 0 and math.isfinite(k)):
         raise ValidityError(f"--gain: {k:g} 1/N; expected a positive gain such as '0.9e-3 1/N'")
-    design_force = size(spec).value("support_force")
+    design_force = design.support_force
     forces = design_force * np.array(FORCE_FRACTIONS)
     lo, hi = mu_range(spec, forces)
     mus = np.linspace(lo, hi, MU_POINTS)
@@ -713,13 +715,13 @@ the low-pressure line and the actuator ring (the meter-out side)."""
 
 
 def numerical_poles(
-    spec: Spec, point: OperatingPoint, gain: float | None = None, hold: tuple[str, ...] = ()
+    spec: Spec | Design, point: OperatingPoint, gain: float | None = None, hold: tuple[str, ...] = ()
 ) -> np.ndarray:
     """Eigenvalues of the finite-difference Jacobian of the nonlinear model at ``point``: open loop
     (valve held at y0) when ``gain`` is None, else closed with the P controller at that gain.
     ``hold`` names states kept at their operating values (their rows and columns removed), e.g.
     :data:`REDUCED_MODEL_HOLDS` to compare like with like with the reduced model."""
-    spec, _ = resolve(spec)
+    spec = Design.of(spec).spec
     params = from_spec(
         spec,
         reference=point.force,

@@ -39,9 +39,10 @@ from sehb_cli.model.vehicle import (
 from sehb_cli.ode import Event, compiled, solve
 from sehb_cli.physics import brake
 from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.resolved import Design
 from sehb_cli.simulate import StepOptions as _StepOptions
 from sehb_cli.simulate import step_parameters
-from sehb_cli.sizing import Check, deceleration, friction_model, resolve, support_force_demand
+from sehb_cli.sizing import Check, deceleration, friction_model, support_force_demand
 from sehb_cli.spec import Spec
 
 BUILD_UP_LEVELS = (0.1, 0.9)
@@ -124,10 +125,10 @@ class StopSetup:
     disc_profile: np.ndarray | None = None  # the disc's temperatures at the command [K]; None: uniform
 
 
-def setup(spec: Spec, options: StopOptions) -> StopSetup:
+def setup(spec: Spec | Design, options: StopOptions) -> StopSetup:
     """The brake and vehicle parameters of a stop (spec resolved, reference from the sizing)."""
     options.validate()
-    spec, _ = resolve(spec)
+    spec = Design.of(spec).spec
     reference = support_force_demand(spec)
     speed = spec.vehicle.max_speed if options.speed is None else options.speed
     params = step_parameters(
@@ -214,6 +215,12 @@ class StopRun:
         columns.update({name: self.states[:, i] for i, name in enumerate(names)})
         columns.update({k: np.broadcast_to(v, self.t.shape) for k, v in self.signals.items()})
         return columns
+
+    def units(self) -> dict[str, str]:
+        """SI units of the columns of :meth:`table` (the CSV header)."""
+        from sehb_cli.model.columns import CSV_UNITS
+
+        return CSV_UNITS
 
 
 def _crossing(t: np.ndarray, x: np.ndarray, level: float, rising: bool = True) -> float | None:
@@ -629,7 +636,7 @@ def _case(
     )
 
 
-def stop(spec: Spec, options: StopOptions, jobs: int = 1) -> StopResult:
+def stop(spec: Spec | Design, options: StopOptions, jobs: int = 1) -> StopResult:
     """Simulate the stop, check it, and compare with the conventional calliper over mu.
 
     The friction cases are independent stops; with ``jobs`` > 1 they run in that many processes

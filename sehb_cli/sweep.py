@@ -354,7 +354,8 @@ def check_values(variations: Sequence[Variation], values: np.ndarray) -> None:
 
 def _spec_with(spec: Any, names: Sequence[str], values: Iterable[float]) -> Any:
     """The spec with the named fields set (validated again; ``mu`` is not a spec field)."""
-    from sehb_cli.sizing import resolve, spec_to_dict
+    from sehb_cli.resolved import checked_variant
+    from sehb_cli.sizing import spec_to_dict
     from sehb_cli.spec import Spec
 
     changes = [(n, float(v)) for n, v in zip(names, values, strict=True) if n != MU]
@@ -373,8 +374,7 @@ def _spec_with(spec: Any, names: Sequence[str], values: Iterable[float]) -> Any:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
         raise SpecError(f"sample {dict(changes)}: {where}: {_range_message(where, exc)}") from None
-    resolved, _ = resolve(changed)
-    return resolved
+    return checked_variant(changed)  # the base is resolved: its cylinders stay those chosen
 
 
 def run_chunk(chunk: Chunk) -> list[dict[str, Any]]:
@@ -733,3 +733,101 @@ def execute(
     for chunk in chunk_list:
         done(chunk, work(chunk))
     return results, "this process"
+
+
+@dataclass(frozen=True)
+class SweepRequest:
+    """What to sweep (SI): the run kind, the variations as written, the samples, the runs' options."""
+
+    run: str = "simulate"
+    vary: tuple[str, ...] = ()
+    samples: int = 1000
+    seed: int = 0
+    step: float | None = None  # simulate: the supporting-force step (None: the design force)
+    t_end: float = 0.6  # simulate: simulated time after the step
+    speed: float | None = None  # simulate and stop (None: max_speed)
+    delay: float = 0.0  # stop: the command delay
+    numerical: bool = True  # stability: verified on the nonlinear model
+    chunk_size: int = 100
+    jobs: int | None = None  # local processes (None: every core)
+    scheduler: str | None = None  # a Dask scheduler's address
+    confirmed: bool = False  # run a sweep estimated above the time limit
+
+
+def _run_options(design: Any, request: SweepRequest) -> Any:
+    """The options each sample's run takes (None: stability, at the spec's gain)."""
+    if request.run == "simulate":
+        from sehb_cli.simulate import StepOptions
+
+        step = design.support_force if request.step is None else request.step
+        options: Any = StepOptions(step=step, t_end=request.t_end, speed=request.speed)
+    elif request.run == "stop":
+        from sehb_cli.stop import StopOptions
+
+        options = StopOptions(speed=request.speed, delay=request.delay, compare=False)
+    else:
+        return None  # the spec's gain (vary controller.gain to sweep it)
+    options.validate()  # refused here, not in every worker
+    return options
+
+
+def run(spec: Any, request: SweepRequest, on_done: Callable[[int, int], None] | None = None) -> SweepResult:
+    """The whole sweep: draw the samples, check them, cut them into chunks, run the chunks (here,
+    in local processes or on a Dask cluster), collect and summarise. ``spec`` is a spec or a
+    :class:`~sehb_cli.resolved.Design`. ``on_done`` is told (samples done, total) as each chunk
+    finishes. An interrupt stops the workers and raises :class:`~sehb_cli.errors.Interrupted`.
+    """
+    import time
+
+    from sehb_cli.errors import Interrupted, UnitError
+    from sehb_cli.resolved import Design
+
+    if request.run not in RUNS:
+        raise UnitError(f"--run: '{request.run}'; expected one of: {', '.join(RUNS)}")
+    design = Design.of(spec)
+    variations = [parse_variation(text) for text in request.vary]
+    values = draw(variations, request.samples, request.seed)
+    check_values(variations, values)
+    options = _run_options(design, request)
+    workers = request.jobs or os.cpu_count() or 1
+    check_cost(request.run, len(values), workers, request.confirmed)
+    chunk_list = chunks(
+        request.run, design.spec, options, variations, values, request.chunk_size, request.numerical
+    )
+    if workers > 1:  # compiled (or loaded) here once, where it is said, not in every worker
+        from sehb_cli import simulate
+
+        try:
+            simulate.warm_up(design)
+        except SehbError:
+            pass  # a design a short step cannot run: the samples report it
+    total, done, start = len(values), 0, time.perf_counter()
+    if on_done is not None:
+        on_done(0, total)
+
+    def count(chunk: Chunk) -> None:
+        nonlocal done
+        done += len(chunk.values)
+        if on_done is not None:
+            on_done(done, total)
+
+    try:
+        results, executor = execute(chunk_list, jobs=workers, scheduler=request.scheduler, on_done=count)
+    except KeyboardInterrupt:
+        raise Interrupted(
+            f"sweep interrupted after {done} of {total} samples ({time.perf_counter() - start:.1f} s); "
+            "nothing written"
+        ) from None
+    rows = collect(chunk_list, results)
+    names = [v.name for v in variations]
+    return SweepResult(
+        request.run,
+        variations,
+        request.seed,
+        values,
+        rows,
+        summarise(rows, request.run, names, values),
+        executor,
+        request.chunk_size,
+        time.perf_counter() - start,
+    )

@@ -31,7 +31,7 @@ import numpy as np
 from sehb_cli import simulate, stability
 from sehb_cli.errors import PreconditionError, ValidityError
 from sehb_cli.model.parameters import stack_members
-from sehb_cli.sizing import resolve, size
+from sehb_cli.resolved import Design
 from sehb_cli.spec import Spec
 
 DEFAULT_SETTLING_TIME = 0.5
@@ -108,6 +108,8 @@ class TuneResult:
     chosen: Candidate
     tuned_spec: Spec
     notices: list[str]
+    tuned: Design | None = None
+    """The design with the tuned controller (its cylinders those of ``spec``)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of ``sehb tune --json`` (a public contract)."""
@@ -127,13 +129,15 @@ def with_controller(spec: Spec, controller: dict[str, Any]) -> Spec:
     return Spec.model_validate(data)
 
 
-def _decisive(spec: Spec, result: Any) -> list[tuple[str, float, float]]:
+def _decisive(spec: Spec | Design, result: Any) -> list[tuple[str, float, float]]:
     return [(v.side, v.mu, v.force) for v in result.verified]
 
 
-def gate_steps(spec: Spec) -> list[float]:
+def gate_steps(spec: Spec | Design) -> list[float]:
     """The step forces ``sehb check`` simulates: requirements.steps, else the design force."""
-    return list(spec.requirements.steps) if spec.requirements.steps else [size(spec).value("support_force")]
+    design = Design.of(spec)
+    steps = design.spec.requirements.steps
+    return list(steps) if steps else [design.support_force]
 
 
 LAST_SLOW: list[str] = []
@@ -143,7 +147,7 @@ PERF_GRID = 8
 
 
 def performance_range(
-    spec: Spec, points: list[tuple[str, float, float]], upper: float, settle: float
+    spec: Spec | Design, points: list[tuple[str, float, float]], upper: float, settle: float
 ) -> tuple[float, float]:
     """The gains (configured units) whose steps are steady and settle within ``settle``: at every
     decisive point (constant or model mu, as verified) and at the steps of ``sehb check`` (the spec's
@@ -153,7 +157,9 @@ def performance_range(
     geometric grid below ``upper`` (near the onset of hunting a step decays too slowly to be steady
     within the run). (inf, 0) where none is."""
     options = simulate.StepOptions(step=1.0)
-    steps = gate_steps(spec)
+    design = Design.of(spec)
+    spec = design.spec
+    steps = gate_steps(design)
 
     def members(gain: float) -> list[Any]:
         out = [stability._verify_member(spec, side, mu, force, gain) for side, mu, force in points]
@@ -202,13 +208,13 @@ def performance_range(
     return hi, k_good
 
 
-def _compare(spec: Spec, candidate: Candidate) -> None:
+def _compare(design: Design, candidate: Candidate) -> None:
     """Step responses at mu_min, mid, mu_max and the state-dependent model; stops over the same."""
     from sehb_cli import stop as stop_engine
 
-    tuned = with_controller(spec, candidate.controller)
-    force = size(tuned).value("support_force")
-    fr = tuned.friction
+    tuned = design.with_spec(with_controller(design.spec, candidate.controller))
+    force = tuned.support_force
+    fr = tuned.spec.friction
     cases: list[tuple[str, float | None]] = [
         ("mu_min", fr.mu_min),
         ("mid", 0.5 * (fr.mu_min + fr.mu_max)),
@@ -252,11 +258,13 @@ def _compare(spec: Spec, candidate: Candidate) -> None:
 SIDE_LABELS = {"self_energisation_annulus": "the annulus", "self_energisation_bore": "the bore side"}
 
 
-def check_self_energising(spec: Spec) -> None:
+def check_self_energising(spec: Spec | Design) -> None:
     """Refuse to tune a brake that does not self-energise at ``friction.mu_min`` on a side it loads
     ([PTMC07] Eq. 1, the sizing's self_energisation checks): no gain holds the force there, so
     the search would only report that nothing settles."""
-    failing = [c for c in size(spec).checks if c.name.startswith("self_energisation_") and not c.passed]
+    design = Design.of(spec)
+    spec = design.spec
+    failing = [c for c in design.sizing.checks if c.name.startswith("self_energisation_") and not c.passed]
     if not failing:
         return
     worst = max(failing, key=lambda c: c.value)
@@ -270,7 +278,7 @@ def check_self_energising(spec: Spec) -> None:
 
 
 def tune(
-    spec: Spec,
+    spec: Spec | Design,
     compare: bool = True,
     kinds: tuple[str, ...] = ("P", "scheduled"),
     progress: Callable[[str], None] | None = None,
@@ -282,8 +290,9 @@ def tune(
         if progress is not None:
             progress(text)
 
-    spec, _ = resolve(spec)
-    check_self_energising(spec)
+    design = Design.of(spec)
+    spec = design.spec
+    check_self_energising(design)
     settle = spec.requirements.settling_time or DEFAULT_SETTLING_TIME
     notices = []
     if spec.requirements.settling_time is None:
@@ -302,7 +311,7 @@ def tune(
     }
     options = (("fixed P gain", fixed), ("scheduled gain K mu_ref / mu_hat", scheduled))
     for label, controller in [o for o in options if o[1]["type"] in kinds]:
-        trial = with_controller(spec, controller)
+        trial = design.with_spec(with_controller(spec, controller))
         short = label.split(" K")[0]
         say(f"{short}: the onset of hunting on the nonlinear model")
         result = stability.check(trial, seal=False)
@@ -320,7 +329,7 @@ def tune(
         candidate = Candidate(label, tuned_controller, tuned_controller["gain"], perf, upper, result)
         if compare:
             say(f"{short}: steps and stops over mu")
-            _compare(spec, candidate)
+            _compare(design, candidate)
         candidates.append(candidate)
     feasible = [c for c in candidates if c.feasible] or candidates
     chosen = max(feasible, key=lambda c: c.range_ratio)
@@ -332,8 +341,18 @@ def tune(
             "hardware needs changing (a faster valve, another gear ratio or cylinder; see sehb design), "
             "or requirements.settling_time longer"
         )
-    tuned_spec = with_controller(spec, chosen.controller)
-    return TuneResult(spec, settle, candidates, chosen, tuned_spec, notices)
+    tuned = design.with_spec(with_controller(spec, chosen.controller))
+    return TuneResult(spec, settle, candidates, chosen, tuned.spec, notices, tuned)
+
+
+def tuned_output(result: TuneResult, raw: dict[str, Any], source: str = "") -> dict[str, Any]:
+    """``sehb tune -o``: the user's spec (as read, ``raw``) with the tuned [controller], its known
+    failures less those the tuned design now meets (the gate run on it, as ``source``)."""
+    from sehb_cli import gate
+
+    checked = gate.evaluate(result.tuned or result.tuned_spec, source)
+    still = {r.name: r.known_failure for r in checked.requirements if not r.passed}
+    return tuned_document(result, raw, still)
 
 
 def tuned_document(result: TuneResult, raw: dict[str, Any], known: dict[str, str]) -> dict[str, Any]:

@@ -314,9 +314,9 @@ def test_numeric_warnings_never_reach_stderr(monkeypatch):
 
     size = sizing.size
 
-    def overflowing(spec):
+    def overflowing(spec, **kwargs):
         assert np.isinf(np.float64(1e308) * np.float64(10.0))  # warns "overflow encountered"
-        return size(spec)
+        return size(spec, **kwargs)
 
     monkeypatch.setattr(sizing, "size", overflowing)
     with warnings.catch_warnings(record=True) as caught:  # what would be shown, pytest or not
@@ -542,12 +542,13 @@ def read_only_folder(tmp_path):
 def test_an_output_in_a_read_only_folder_is_refused_before_any_work(
     read_only_folder, monkeypatch, command, option
 ):
-    from sehb_cli import cli, io
+    from sehb_cli import io
+    from sehb_cli.commands import frame
 
     def no_work(*_a, **_k):
         raise AssertionError("work started before the outputs were checked")
 
-    monkeypatch.setattr(cli, "_compiled_model", no_work)
+    monkeypatch.setattr(frame, "watch_compiles", no_work)
     monkeypatch.setattr(io, "load_spec", no_work)
     target = read_only_folder / "out.csv"
     spec = {"design": [str(METRO)], "check": [str(METRO)]}.get(command, [])
@@ -576,9 +577,9 @@ def test_an_unwritable_numba_cache_is_named_once_with_its_cost_and_fix(tmp_path,
     assert cache.cache_notice([tmp_path / "cache"]) is None
     assert cache.unwritable_cache(unwritable) == unwritable
     monkeypatch.setattr(cache, "candidate_folders", lambda: unwritable)
-    from sehb_cli import cli
+    from sehb_cli.commands import frame
 
-    monkeypatch.setattr(cli, "_COMPILE_WATCH", [])  # a new process: the watch is installed anew
+    monkeypatch.setattr(frame, "_COMPILE_WATCH", [])  # a new process: the watch is installed anew
     monkeypatch.setattr(simulate, "warm_up", lambda spec: None)
     result = invoke("check-stability", "--gain", "5")  # the notice, then a bad option
     notices = [line for line in result.stderr.splitlines() if "numba cannot write its cache" in line]

@@ -71,7 +71,7 @@ def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     from rich.console import Console
 
     from sehb_cli.gate import DesignResult, Requirement
-    from sehb_cli.render import render_gate
+    from sehb_cli.views.check import render_gate
 
     result = DesignResult(design["source"], [Requirement(**r) for r in design["requirements"]])
     console = Console(record=True, width=110)

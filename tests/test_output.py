@@ -10,9 +10,12 @@ import pytest
 from rich.console import Console
 from typer.testing import CliRunner
 
-from sehb_cli import render
 from sehb_cli.cli import app
 from sehb_cli.gate import GROUPS, DesignResult, Requirement
+from sehb_cli.views import check as check_view
+from sehb_cli.views import common
+from sehb_cli.views import design as design_view
+from sehb_cli.views import sweep as sweep_view
 
 
 def text_of(draw, width: int = 80) -> list[str]:
@@ -45,7 +48,7 @@ def design(source: str) -> DesignResult:
 @pytest.mark.parametrize("width", [80, 140])
 def test_the_gate_never_folds_a_design_name(width):
     names = ["configs/ifas-prototype.toml", "configs/light-rail-vehicle.toml", "configs/metro-car.toml"]
-    lines = text_of(lambda c: render.render_gate(c, [design(n) for n in names]), width)
+    lines = text_of(lambda c: check_view.render_gate(c, [design(n) for n in names]), width)
     assert max(len(line) for line in lines) <= width
     assert lines[0].startswith("Design gate: configs/")
     for name in names:
@@ -54,7 +57,9 @@ def test_the_gate_never_folds_a_design_name(width):
 
 
 def test_the_gate_keeps_a_lone_spec_whole():
-    lines = text_of(lambda c: render.render_gate(c, [design("examples/light-rail-chosen-cylinders.toml")]))
+    lines = text_of(
+        lambda c: check_view.render_gate(c, [design("examples/light-rail-chosen-cylinders.toml")])
+    )
     assert any("examples/light-rail-chosen-cylinders.toml" in line for line in lines)
     assert max(len(line) for line in lines) <= 80
 
@@ -90,43 +95,43 @@ def design_result() -> SimpleNamespace:
 
 
 def test_design_gives_one_line_a_candidate_and_the_rest_with_verbose():
-    lines = text_of(lambda c: render.render_design(c, design_result(), "spec.toml"))
+    lines = text_of(lambda c: design_view.render_design(c, design_result(), "spec.toml"))
     rows = [line for line in lines if line.lstrip().startswith(("3.2 ", "2.5 "))]
     assert len(rows) == 3 and max(len(line) for line in lines) <= 80
     assert any(line.endswith("…") for line in rows)
     assert "--verbose" in "\n".join(lines)
     verbose = " ".join(
-        " ".join(text_of(lambda c: render.render_design(c, design_result(), "s", True))).split()
+        " ".join(text_of(lambda c: design_view.render_design(c, design_result(), "s", True))).split()
     )
     assert "(valve.nominal_flow too small)" in verbose
 
 
 def test_design_names_the_controller_as_toml_not_a_python_dict():
-    text = " ".join(" ".join(text_of(lambda c: render.render_design(c, design_result(), "s"))).split())
+    text = " ".join(" ".join(text_of(lambda c: design_view.render_design(c, design_result(), "s"))).split())
     assert "{" not in text and "'" not in text
     assert '[controller] type = "scheduled", gain = 0.000587, mu_ref = 0.3' in text
 
 
 @pytest.mark.parametrize("width", [10, 24, 41, 60])
 def test_a_reason_is_cut_at_a_word(width):
-    short = render.shorten(LONG, width)
+    short = common.shorten(LONG, width)
     assert len(short) <= width and short.endswith("…")
     assert LONG.startswith(short[:-1]) and LONG[len(short) - 1] in " ,;:("  # the next one is a new word
-    assert render.shorten("short", 10) == "short"
+    assert common.shorten("short", 10) == "short"
 
 
 @pytest.mark.parametrize("name", ["overshoot", "overshoot_braking", "tail_peak_to_peak", "final_deviation"])
 def test_sweep_shows_fractions_of_the_step_in_percent(name):
-    assert render._sweep_value(0.1845, "1", name) == "18.45 %"
+    assert sweep_view._sweep_value(0.1845, "1", name) == "18.45 %"
 
 
 def test_the_end_stop_is_a_force_in_n_with_a_margin_that_means_something():
     from sehb_cli.sizing import Check
 
     check = Check("end_stop", True, 3.4e-3, 50.0, 50.0 / 3.4e-3, "N", "<=", "Supporting piston off", "x")
-    line = next(line for line in text_of(lambda c: c.print(render.checks_table([check]))) if "off" in line)
+    line = next(line for line in text_of(lambda c: c.print(common.checks_table([check]))) if "off" in line)
     assert "kN" not in line and " N " in line and "> 100" in line and "14705" not in line
-    assert render.margin_text(3.5123) == "3.51" and render.margin_text(100.0) == "100.00"
+    assert common.margin_text(3.5123) == "3.51" and common.margin_text(100.0) == "100.00"
 
 
 def test_check_stability_says_what_it_runs():

@@ -11,6 +11,7 @@ from rich.console import Console
 from typer.testing import CliRunner
 
 from sehb_cli import cli
+from sehb_cli.commands import frame
 
 METRO = PROTOTYPE.parent / "metro-car.toml"
 PLOT_ROW = re.compile(r"^ *(-?[\d.]+)? \|.*\|( [-+\d.]+)?$")
@@ -21,7 +22,7 @@ def narrow(monkeypatch):
     """The CLI with its report console at ``width`` columns, as in a terminal of that width."""
 
     def run(width: int, *args: str):
-        monkeypatch.setattr(cli, "_stdout", lambda: Console(highlight=False, width=width, file=sys.stdout))
+        monkeypatch.setattr(frame, "stdout", lambda: Console(highlight=False, width=width, file=sys.stdout))
         result = CliRunner().invoke(cli.app, list(args))
         assert result.exit_code in (0, 1), result.stderr
         lines = result.stdout.splitlines()
@@ -44,7 +45,7 @@ def test_terminal_plots_fit_80_columns(narrow, args, height):
 
 
 def test_plot_takes_the_width_there_is():
-    from sehb_cli.render import plot_width
+    from sehb_cli.views.common import plot_width
 
     assert plot_width(Console(width=80)) + 14 <= 80
     assert plot_width(Console(width=200)) == 64

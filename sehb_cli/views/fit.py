@@ -10,7 +10,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.render import ENGINEERING, plot_width, terminal_plot
+from sehb_cli.views.common import ENGINEERING, plot_width, terminal_plot
 
 _UNITS = {"m**3/s": (1.0 / 6e4, "l/min"), "m**3": (1e-6, "ml"), "N/m": (1e6, "kN/mm"), "Pa": (1e5, "bar")}
 

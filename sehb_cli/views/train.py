@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.render import checks_table, plot_width, verdict
+from sehb_cli.views.common import checks_table, plot_width, verdict
 
 
 def _m(value: float | None) -> str:

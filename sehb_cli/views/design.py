@@ -1,0 +1,87 @@
+"""The report of ``sehb design``: the candidates searched and the design chosen."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.text import Text
+
+from sehb_cli.views.common import compact_table, controller_text, shorten
+
+
+def render_design(console: Console, result, source: str, verbose: bool = False) -> None:
+    """The report of ``sehb design``: the candidates considered and why each fell (one line each,
+    the reason cut at a word; ``verbose``: in full), the design."""
+    console.print(Text.assemble(("SEHB design search", "bold"), f"  {source}"))
+    console.print(f"objective: {result.objective}")
+    if result.fixed:
+        console.print(f"kept as the spec gives them: {', '.join(result.fixed)}")
+    if result.candidates:
+        table = compact_table("Candidates")
+        for name, justify in (
+            ("i_L", "right"),
+            ("valve", "right"),
+            ("cylinders", "left"),
+            ("spring", "right"),
+            ("p_sup", "right"),
+            ("result", "left"),
+        ):
+            table.add_column(name, justify=justify, no_wrap=not verbose or name != "result")
+        skipped = [c for c in result.candidates if c.stage == "not needed"]
+        shown_rows = []
+        for c in result.candidates:
+            if c.stage == "not needed":
+                continue
+            cyl = (
+                f"{c.support[0] * 1e3:.0f}/{c.support[1] * 1e3:.0f}, "
+                f"{c.actuator[0] * 1e3:.0f}/{c.actuator[1] * 1e3:.0f}"
+                if c.support and c.actuator
+                else "-"
+            )
+            shown_rows.append(
+                (
+                    f"{c.gear_ratio:g}",
+                    f"{c.valve_flow * 60000:g} l/min {c.valve_frequency:g} Hz",
+                    cyl,
+                    "-" if c.spring_force is None else f"{c.spring_force:,.0f} N",
+                    "-" if c.support_pressure is None else f"{c.support_pressure / 1e5:.0f} bar",
+                    c,
+                )
+            )
+        # the width the other columns leave the reason (each column rule and its padding: 2)
+        headers = ("i_L", "valve", "cylinders", "spring", "p_sup")
+        room = console.width - sum(
+            max(len(h), *(len(r[i]) for r in shown_rows)) for i, h in enumerate(headers)
+        )
+        room -= 2 * len(headers)
+        room = max(room, 12)
+        cut = False
+        for *cells, c in shown_rows:
+            if c.passed:
+                shown = Text("pass", style="bold green")
+            else:
+                reason = c.reason or c.stage
+                short = reason if verbose else shorten(reason, room)
+                cut = cut or short != reason
+                shown = Text(short, style="dim")
+            table.add_row(*cells, shown)
+        console.print(table)
+        if skipped:
+            console.print(f"{len(skipped)} larger candidates not needed (a smaller one passed)", style="dim")
+        if cut:
+            console.print("reasons cut short: --verbose gives them in full (and --json)", style="dim")
+    for conflict in result.conflicts:
+        console.print(Text("conflict: ", style="bold red") + Text(conflict))
+    if result.chosen is not None:
+        c = result.chosen
+        console.print(
+            Text(
+                f"design: gear ratio {c.gear_ratio:g}, valve {c.valve_flow * 60000:g} l/min at "
+                f"{c.valve_frequency:g} Hz, supporting cylinder "
+                f"{c.support[0] * 1e3:.0f}/{c.support[1] * 1e3:.0f} mm, actuator "
+                f"{c.actuator[0] * 1e3:.0f}/{c.actuator[1] * 1e3:.0f} mm, spring {c.spring_force:,.0f} N, "
+                f"[controller] {controller_text(c.controller)}",
+                style="bold green",
+            )
+        )
+    else:
+        console.print(Text("no design passes", style="bold red"))

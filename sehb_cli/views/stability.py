@@ -1,0 +1,158 @@
+"""The report of ``sehb check-stability``: the gain interval, the verified bounds, the map of the envelope."""
+
+from __future__ import annotations
+
+import math
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+
+def _point_text(p) -> str:
+    return f"mu = {p.mu:.3f}, {p.force:,.0f} N, {p.side} travel"
+
+
+def render_stability(console: Console, result, source: str) -> None:
+    """The report of ``sehb check-stability``: the verified interval, the linear screen beside it,
+    the bound per friction coefficient, the worst case with its limit cycle, a verdict."""
+    console.print(Text.assemble(("SEHB closed-loop stability", "bold"), f"  {source}"))
+    console.print(
+        f"envelope: mu {result.mu_range[0]:.3f} to {result.mu_range[1]:.3f}, supporting force "
+        f"{result.force_range[0]:,.0f} to {result.force_range[1]:,.0f} N, travel: {', '.join(result.sides)}"
+    )
+    verified = bool(result.verified)
+    table = Table(show_edge=False, pad_edge=False, title="Gain interval", title_justify="left")
+    table.add_column("", style="bold")
+    table.add_column("gain [1/N]", justify="right")
+    table.add_column("margin", justify="right")
+    ok_min, ok_max = result.margin_min >= 1, result.margin_max >= 1
+    if result.gain_min > 0:
+        table.add_row(
+            "lower bound K_min (Eq. 18)",
+            f"{result.gain_min:.3e}",
+            Text(f"{result.margin_min:.2f}", style="green" if ok_min else "bold red"),
+        )
+    else:
+        table.add_row("lower bound K_min", "none", "")
+    label = "upper bound K_max, verified" if verified else "upper bound K_max, linear"
+    table.add_row(
+        label,
+        f"{result.gain_max:.3e}",
+        Text(f"{result.margin_max:.2f}", style="green" if ok_max else "bold red"),
+    )
+    if verified:
+        table.add_row(
+            "  linear screen K_max",
+            f"{result.gain_max_linear:.3e}",
+            f"x{result.gain_max_linear / result.gain_max:.2f}" if result.gain_max > 0 else "",
+        )
+    table.add_row("configured gain K_R", f"{result.gain:.3e}", "")
+    console.print(table)
+    if verified:
+        console.print(verified_table(result))
+        if any(v.friction == "state-dependent" for v in result.verified):
+            slope = sum(v.decided_by == "mu's slope" for v in result.verified)
+            console.print(
+                "* verified twice: with mu from the state-dependent model at the sliding speed that "
+                "gives it (JSON: vehicle_speed; simulate --friction state-dependent --speed) and with mu "
+                "held constant; the lower bound is shown ("
+                + (f"set by mu's slope at {slope} of them" if slope else "mu held constant set each")
+                + "; JSON: decided_by). Elsewhere mu is held constant",
+                style="dim",
+            )
+        worst = result.worst_verified
+        if worst is not None and math.isfinite(worst.gain_hunt):
+            kind = "a sustained oscillation" if worst.sustained else "bursts of oscillation"
+            console.print(
+                f"worst case: {_point_text(worst)}; above {worst.gain_hunt:.3g} 1/N the loop shows {kind}, "
+                f"+-{worst.amplitude:,.0f} N at {worst.frequency:.0f} Hz"
+            )
+    else:
+        console.print(stability_map(result))
+    for notice in result.notices:
+        console.print(Text("note: ", style="yellow") + Text(notice))
+    if result.stable:
+        console.print(
+            Text(
+                f"stable over the whole envelope: K_R = {result.gain:.3g} 1/N lies inside "
+                f"[{result.gain_min:.3g}, {result.gain_max:.3g}]",
+                style="bold green",
+            )
+        )
+    else:
+        reasons = []
+        if not result.self_energising:
+            reasons.append(
+                f"the brake does not self-energise below mu = {result.mu_required:.3f} (Eq. 1), the friction "
+                f"range starts at {result.mu_range[0]:.3f}"
+            )
+        if not ok_min:
+            reasons.append(
+                f"below K_min by {(1 - result.margin_min) * 100:.0f} % at {_point_text(result.worst_min)}"
+            )
+        if not ok_max:
+            where = result.worst_verified or result.worst_max
+            if result.gain_max <= 0:
+                reasons.append(f"no P gain is stable at {_point_text(where)}")
+            else:
+                excess = (1 / result.margin_max - 1) * 100
+                reasons.append(f"the gain is above K_max by {excess:.0f} % at {_point_text(where)}")
+        if result.gain_min >= result.gain_max:
+            reasons.append("the envelope leaves no stable P gain (K_min >= K_max)")
+        console.print(
+            Text(f"UNSTABLE somewhere (K_R = {result.gain:.3g} 1/N): " + "; ".join(reasons), style="bold red")
+        )
+
+
+def verified_table(result) -> Table:
+    """The verified upper bound per friction coefficient and loaded side, with the linear one."""
+    table = Table(
+        show_edge=False, pad_edge=False, title="Upper bound per mu (nonlinear model)", title_justify="left"
+    )
+    for name, justify in (
+        ("mu", "right"),
+        ("travel", "left"),
+        ("force [N]", "right"),
+        ("K_max [1/N]", "right"),
+        ("linear", "right"),
+        ("hunts at", "right"),
+        ("margin", "right"),
+    ):
+        table.add_column(name, justify=justify, no_wrap=True)
+    for v in sorted(result.verified, key=lambda v: (v.side, v.mu)):
+        margin = v.gain_max / result.gain
+        hunt = f"+-{v.amplitude:,.0f} N {v.frequency:.0f} Hz" if math.isfinite(v.gain_hunt) else "-"
+        table.add_row(
+            f"{v.mu:.3f}" + ("*" if v.friction == "state-dependent" else ""),
+            v.side,
+            f"{v.force:,.0f}",
+            f"{v.gain_max:.3e}",
+            f"x{v.ratio:.2f}",
+            hunt,
+            Text(f"{margin:.2f}", style="green" if margin >= 1 else "bold red"),
+        )
+    return table
+
+
+def stability_map(result) -> Text:
+    """Margin of the configured gain over mu (columns) and force (rows), linear screen."""
+    mus = sorted({p.mu for p in result.points})
+    forces = sorted({p.force for p in result.points}, reverse=True)
+    cell: dict[tuple[float, float], float] = {}
+    for p in result.points:
+        key = (p.mu, p.force)
+        cell[key] = min(cell.get(key, math.inf), p.margin(result.gain))
+    text = Text("margin of K_R, linear screen (min over sides): >= 1 stable, < 1 unstable\n", style="dim")
+    text.append("  force [N] | " + " ".join(f"{m:6.3f}" for m in mus) + "   <- mu\n")
+    for f in forces:
+        text.append(f"{f:11,.0f} | ")
+        for m in mus:
+            v = cell.get((m, f))
+            if v is None:
+                text.append("     -", style="dim")
+            else:
+                text.append(f"{min(v, 99.9):6.2f}", style="green" if v >= 1 else "bold red")
+            text.append(" ")
+        text.append("\n")
+    return text
