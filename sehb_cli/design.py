@@ -29,6 +29,7 @@ from sehb_cli import gate, simulate, sizing
 from sehb_cli import tune as tuning
 from sehb_cli.errors import SehbError
 from sehb_cli.physics import iso3320
+from sehb_cli.resolved import Design
 from sehb_cli.spec import Spec
 
 GEAR_RATIOS = (1.4, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.2)
@@ -74,6 +75,8 @@ class Candidate:
     wall_time: float = 0.0
     spec: Any = field(default=None, repr=False)
     """The candidate's resolved spec (with its tuned controller once it passed)."""
+    design: Any = field(default=None, repr=False)
+    """The candidate resolved once (:class:`~sehb_cli.resolved.Design`), for every stage it meets."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -232,7 +235,7 @@ def _candidate(
         changes["actuator"] = {"bore": None, "rod": None}
     try:
         trial = _with(spec, changes)
-        resolved, _ = sizing.resolve(trial)
+        resolved, choices = sizing.resolve(trial)
         if bump:
             larger = [b for b in iso3320.BORES if b > resolved.support_cylinder.bore]
             if len(larger) < bump:
@@ -242,12 +245,13 @@ def _candidate(
             again = {"support_cylinder": {"bore": bore, "rod": iso3320.rod_for_bore(bore)}}
             if free_actuator:
                 again["actuator"] = {"bore": None, "rod": None}
-            resolved, _ = sizing.resolve(_with(trial, again))
+            resolved, choices = sizing.resolve(_with(trial, again))
         if free_spring:
-            needed = sizing.size(resolved).value("actuator_spring_force_required")
+            needed = sizing.size(resolved, choices).value("actuator_spring_force_required")
             spring = math.ceil(SPRING_RESERVE * needed / SPRING_STEP) * SPRING_STEP
             resolved = _with(resolved, {"actuator": {"spring_force": spring}})
-        sized = sizing.size(resolved)
+        design = Design(resolved, choices)
+        sized = design.sizing
     except (SehbError, ValueError) as error:
         c.reason = str(error).splitlines()[0]
         return c
@@ -259,11 +263,11 @@ def _candidate(
     if failed:
         k = failed[0]
         c.reason = f"sizing: {k.name}" + (f" (to pass: {k.hint})" if k.hint else "")
-    c.spec = resolved
+    c.spec, c.design = resolved, design
     return c
 
 
-def _build_up(spec: Spec, settle: float) -> str:
+def _build_up(design: Design, settle: float) -> str:
     """Empty if the valve wide open builds the design force within the settling time and the
     pressure peak stays within max_pressure, else why not.
 
@@ -271,10 +275,10 @@ def _build_up(spec: Spec, settle: float) -> str:
     depend on the gain until then): at the spec's friction, and at mu_max, where the pressure peaks
     hardest when the high-pressure accumulator goes on block (that peak comes while the valve is
     still saturated, so it hardly depends on the gain either)."""
-    force = sizing.size(spec).value("support_force")
+    spec, force = design.spec, design.support_force
     high = 1.0 / (0.02 * force)
     m = simulate.step_response(
-        spec, simulate.StepOptions(step=force, t_end=max(2 * settle, 0.6), gain=high)
+        design, simulate.StepOptions(step=force, t_end=max(2 * settle, 0.6), gain=high)
     ).metrics
     reach = m["time_to_band"]
     if reach is None or reach > BUILD_UP_SHARE * settle:
@@ -286,7 +290,7 @@ def _build_up(spec: Spec, settle: float) -> str:
     limit = spec.requirements.max_pressure
     if limit is not None:
         top = simulate.step_response(
-            spec,
+            design,
             simulate.StepOptions(step=force, gain=high, mu=spec.friction.mu_max, friction="constant"),
         ).metrics
         if top["peak_support_pressure"] > limit:
@@ -322,7 +326,7 @@ def design(
                 progress(i + 1, len(found), c)
             continue
         start = time.perf_counter()
-        trial: Spec = c.spec
+        trial: Design = c.design
         try:
             c.stage = "build-up"
             c.reason = _build_up(trial, settle)
@@ -334,7 +338,7 @@ def design(
                     c.reason = "tune: no gain settles in time below the onset of hunting"
                 else:
                     c.stage = "gate"
-                    verdict = gate.evaluate(tuned.tuned_spec, source)
+                    verdict = gate.evaluate(tuned.tuned or tuned.tuned_spec, source)
                     if verdict.passed:
                         c.passed, c.stage = True, "passed"
                         chosen = c

@@ -410,6 +410,64 @@ def _covariance(jac: np.ndarray, res: np.ndarray, n_series: int) -> tuple[np.nda
     return cov, ~unseen, quantile
 
 
+def _identified(
+    parameters: Sequence[Parameter],
+    theta: np.ndarray,
+    jacobian: np.ndarray,
+    res: np.ndarray,
+    n_series: int,
+    bounds: tuple[np.ndarray, np.ndarray],
+) -> tuple[list[ParameterResult], np.ndarray, list[str]]:
+    """Each fitted value with its 95 % interval (from s^2 (J^T J)^-1 at the optimum, on the
+    log-parameters) and whether the data determine it: not where J has no gain in its direction,
+    where the interval is wider than the bounds, where it correlates above
+    :data:`CORRELATION_LIMIT` with another, or where it sits at a bound. Returns the results, the
+    correlation matrix and the notices."""
+    lo, hi = bounds
+    n = len(parameters)
+    cov, finite, quantile = _covariance(jacobian, res, n_series)
+    sigma = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sigma, sigma)
+    corr = np.where(np.outer(finite, finite) & (np.outer(sigma, sigma) > 0), corr, np.nan)
+    np.fill_diagonal(corr, 1.0)
+    results = []
+    for i, p in enumerate(parameters):
+        value = float(math.exp(theta[i]))
+        if finite[i]:
+            ci = (math.exp(theta[i] - quantile * sigma[i]), math.exp(theta[i] + quantile * sigma[i]))
+        else:
+            ci = (0.0, math.inf)
+        reason = ""
+        if not finite[i]:
+            reason = "the data do not see it (a direction of J without gain)"
+        elif ci[0] <= p.lower and ci[1] >= p.upper:
+            reason = "its 95 % interval is wider than the bounds"
+        else:
+            partners = [
+                parameters[j].name
+                for j in range(n)
+                if j != i and np.isfinite(corr[i, j]) and abs(corr[i, j]) > CORRELATION_LIMIT
+            ]
+            if partners:
+                reason = f"|correlation| above {CORRELATION_LIMIT:g} with {', '.join(partners)}"
+        results.append(
+            ParameterResult(p.name, value, ci, p.initial, p.lower, p.upper, p.unit, not reason, reason)
+        )
+    notices = []
+    at_bound = [p.name for i, p in enumerate(parameters) if min(theta[i] - lo[i], hi[i] - theta[i]) < 1e-3]
+    if at_bound:
+        notices.append(f"at a bound: {', '.join(at_bound)} (widen the bounds, or the model lacks something)")
+        # pinned to a bound, the value is not where the data put it: its interval is the bound's
+        results = [
+            dataclasses.replace(r, identifiable=False, reason="it sits at its bound; the data ask for more")
+            if r.name in at_bound
+            else r
+            for r in results
+        ]
+    return results, corr, notices
+
+
 def fit(
     spec: Spec,
     parameters: Sequence[Parameter],
@@ -514,47 +572,8 @@ def fit(
     res = fun(theta)
     jacobian = jac(theta)
     n_series = sum(len(s.t) for s in data.series)
-    cov, finite, quantile = _covariance(jacobian, res, n_series)
-    sigma = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.outer(sigma, sigma)
-    corr = np.where(np.outer(finite, finite) & (np.outer(sigma, sigma) > 0), corr, np.nan)
-    np.fill_diagonal(corr, 1.0)
-    results = []
-    for i, p in enumerate(parameters):
-        value = float(math.exp(theta[i]))
-        if finite[i]:
-            ci = (math.exp(theta[i] - quantile * sigma[i]), math.exp(theta[i] + quantile * sigma[i]))
-        else:
-            ci = (0.0, math.inf)
-        reason = ""
-        if not finite[i]:
-            reason = "the data do not see it (a direction of J without gain)"
-        elif ci[0] <= p.lower and ci[1] >= p.upper:
-            reason = "its 95 % interval is wider than the bounds"
-        else:
-            partners = [
-                parameters[j].name
-                for j in range(n)
-                if j != i and np.isfinite(corr[i, j]) and abs(corr[i, j]) > CORRELATION_LIMIT
-            ]
-            if partners:
-                reason = f"|correlation| above {CORRELATION_LIMIT:g} with {', '.join(partners)}"
-        results.append(
-            ParameterResult(p.name, value, ci, p.initial, p.lower, p.upper, p.unit, not reason, reason)
-        )
+    results, corr, notices = _identified(parameters, theta, jacobian, res, n_series, (lo, hi))
     outcome = evaluator.run(theta)[0]
-    notices = []
-    at_bound = [p.name for i, p in enumerate(parameters) if min(theta[i] - lo[i], hi[i] - theta[i]) < 1e-3]
-    if at_bound:
-        notices.append(f"at a bound: {', '.join(at_bound)} (widen the bounds, or the model lacks something)")
-        # pinned to a bound, the value is not where the data put it: its interval is the bound's
-        results = [
-            dataclasses.replace(r, identifiable=False, reason="it sits at its bound; the data ask for more")
-            if r.name in at_bound
-            else r
-            for r in results
-        ]
     return FitResult(
         parameters=results,
         correlation=corr,

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -489,114 +490,114 @@ def response_metrics(
     }
 
 
-def requirement_checks(spec: Spec, metrics: dict[str, Any], options: StepOptions) -> list[Check]:
-    """The response against the spec's requirements (each where given), the settling band, the
-    oscillation left in the tail, the braking force and the end stops."""
-    req = spec.requirements
-    checks: list[Check] = []
+def _oscillation(metrics: dict[str, Any]) -> tuple[str, str]:
+    """What is left in the tail of the run, in words, and what to change if it is too much."""
+    if metrics["oscillation_sustained"]:
+        osc = (
+            f"sustained oscillation +-{metrics['oscillation_amplitude']:,.0f} N at "
+            f"{metrics['oscillation_frequency']:.0f} Hz"
+        )
+    elif metrics["oscillation_decaying"]:
+        osc = (
+            f"oscillation still decaying, +-{metrics['oscillation_amplitude']:,.0f} N at "
+            f"{metrics['oscillation_frequency']:.0f} Hz (a longer run may settle)"
+        )
+    elif metrics["oscillation_intermittent"]:
+        osc = f"oscillation in bursts, up to +-{metrics['oscillation_amplitude']:,.0f} N"
+    elif metrics["creeping"]:
+        moved = metrics["oscillation_amplitude"] * 2
+        osc = f"still creeping towards the reference ({moved:,.0f} N in the tail)"
+    else:
+        osc = "no oscillation left"
+    osc_hint = (
+        "controller.gain higher (the force creeps: the loop is slow), within its verified range (sehb tune)"
+        if metrics["creeping"]
+        else "controller.gain lower, below the bound sehb check-stability verifies (or sehb tune)"
+    )
+    return osc, osc_hint
 
-    def check(name, value, relation, limit, unit, description, source="spec", hint=""):
-        made = Check.of(name, value, relation, limit, unit, description, source, hint)
-        checks.append(made if not made.passed else dataclasses.replace(made, hint=""))
 
-    step = options.step
-    if options.valve_open is None:
-        band = req.settling_band
+def _closed_loop_checks(check: Callable[..., None], req: Any, metrics: dict[str, Any]) -> None:
+    """Settled in the band, no oscillation left, the braking force in its band; and the settling
+    time, overshoot and steady-state error where the spec requires them."""
+    band = req.settling_band
+    check(
+        "settles",
+        max(metrics["final_deviation"], 1e-12),
+        "<=",
+        band,
+        "1",
+        f"Measured force within +-{band * 100:g} % of the step at the end of the run",
+        "requirements.settling_band",
+    )
+    osc, osc_hint = _oscillation(metrics)
+    check(
+        "no_oscillation",
+        max(metrics["tail_peak_to_peak"], 1e-12),
+        "<=",
+        OSCILLATION_THRESHOLD,
+        "1",
+        f"Force peak-to-peak in the last {TAIL_FRACTION * 100:g} % of the run: {osc}",
+        "simulate.OSCILLATION_THRESHOLD",
+        osc_hint,
+    )
+    shares = (
+        f"end stop {round(metrics['final_support_stop_force']):,} N, centring springs "
+        f"{metrics['final_support_spring_force']:,.0f} N, seal "
+        f"{metrics['final_support_seal_force']:,.0f} N"
+    )
+    check(
+        "braking_force",
+        max(metrics["final_deviation_braking"], 1e-12),
+        "<=",
+        req.braking_force_band,
+        "1",
+        f"Braking force F_brake / i_L within +-{req.braking_force_band * 100:g} % of the step at the end "
+        f"({metrics['final_braking_force']:,.0f} N; besides the measured force the piston carries: "
+        f"{shares})",
+        "requirements.braking_force_band",
+    )
+    if req.settling_time is not None:
         check(
-            "settles",
-            max(metrics["final_deviation"], 1e-12),
+            "settling_time",
+            metrics["settling_time"],
             "<=",
-            band,
-            "1",
-            f"Measured force within +-{band * 100:g} % of the step at the end of the run",
-            "requirements.settling_band",
+            req.settling_time,
+            "s",
+            "Settling time",
+            hint="a higher controller.gain within its verified range (sehb tune), or a valve with more "
+            "valve.nominal_flow (sehb design)",
         )
-        if metrics["oscillation_sustained"]:
-            osc = (
-                f"sustained oscillation +-{metrics['oscillation_amplitude']:,.0f} N at "
-                f"{metrics['oscillation_frequency']:.0f} Hz"
-            )
-        elif metrics["oscillation_decaying"]:
-            osc = (
-                f"oscillation still decaying, +-{metrics['oscillation_amplitude']:,.0f} N at "
-                f"{metrics['oscillation_frequency']:.0f} Hz (a longer run may settle)"
-            )
-        elif metrics["oscillation_intermittent"]:
-            osc = f"oscillation in bursts, up to +-{metrics['oscillation_amplitude']:,.0f} N"
-        elif metrics["creeping"]:
-            moved = metrics["oscillation_amplitude"] * 2
-            osc = f"still creeping towards the reference ({moved:,.0f} N in the tail)"
-        else:
-            osc = "no oscillation left"
-        osc_hint = (
-            "controller.gain higher (the force creeps: the loop is slow), within its verified range "
-            "(sehb tune)"
-            if metrics["creeping"]
-            else "controller.gain lower, below the bound sehb check-stability verifies (or sehb tune)"
+    if req.max_overshoot is not None:
+        check(
+            "overshoot",
+            max(metrics["overshoot"], 1e-12),
+            "<=",
+            req.max_overshoot,
+            "1",
+            "Overshoot of the measured supporting force",
         )
         check(
-            "no_oscillation",
-            max(metrics["tail_peak_to_peak"], 1e-12),
+            "overshoot_braking",
+            max(metrics["overshoot_braking"], 1e-12),
             "<=",
-            OSCILLATION_THRESHOLD,
+            req.max_overshoot,
             "1",
-            f"Force peak-to-peak in the last {TAIL_FRACTION * 100:g} % of the run: {osc}",
-            "simulate.OSCILLATION_THRESHOLD",
-            osc_hint,
+            "Overshoot of the braking force F_brake / i_L",
         )
-        shares = (
-            f"end stop {round(metrics['final_support_stop_force']):,} N, centring springs "
-            f"{metrics['final_support_spring_force']:,.0f} N, seal "
-            f"{metrics['final_support_seal_force']:,.0f} N"
-        )
+    if req.max_steady_state_error is not None:
         check(
-            "braking_force",
-            max(metrics["final_deviation_braking"], 1e-12),
+            "steady_state_error",
+            max(abs(metrics["steady_state_error"]), 1e-12),
             "<=",
-            req.braking_force_band,
+            req.max_steady_state_error,
             "1",
-            f"Braking force F_brake / i_L within +-{req.braking_force_band * 100:g} % of the step at the end "
-            f"({metrics['final_braking_force']:,.0f} N; besides the measured force the piston carries: "
-            f"{shares})",
-            "requirements.braking_force_band",
+            "Steady-state error",
         )
-        if req.settling_time is not None:
-            check(
-                "settling_time",
-                metrics["settling_time"],
-                "<=",
-                req.settling_time,
-                "s",
-                "Settling time",
-                hint="a higher controller.gain within its verified range (sehb tune), or a valve with more "
-                "valve.nominal_flow (sehb design)",
-            )
-        if req.max_overshoot is not None:
-            check(
-                "overshoot",
-                max(metrics["overshoot"], 1e-12),
-                "<=",
-                req.max_overshoot,
-                "1",
-                "Overshoot of the measured supporting force",
-            )
-            check(
-                "overshoot_braking",
-                max(metrics["overshoot_braking"], 1e-12),
-                "<=",
-                req.max_overshoot,
-                "1",
-                "Overshoot of the braking force F_brake / i_L",
-            )
-        if req.max_steady_state_error is not None:
-            check(
-                "steady_state_error",
-                max(abs(metrics["steady_state_error"]), 1e-12),
-                "<=",
-                req.max_steady_state_error,
-                "1",
-                "Steady-state error",
-            )
+
+
+def _limit_checks(check: Callable[..., None], req: Any, metrics: dict[str, Any], step: float) -> None:
+    """The supporting piston off its end stops, the supporting pressure under its limit."""
     check(
         "end_stop",
         max(metrics["peak_support_stop_force"], 1e-12),
@@ -627,6 +628,20 @@ def requirement_checks(spec: Spec, metrics: dict[str, Any], options: StepOptions
         f"{math.sqrt(peak / limit):.3f} on "
         f"the bore), or requirements.max_pressure >= {peak / 1e5:.1f} bar",
     )
+
+
+def requirement_checks(spec: Spec, metrics: dict[str, Any], options: StepOptions) -> list[Check]:
+    """The response against the spec's requirements (each where given), the settling band, the
+    oscillation left in the tail, the braking force and the end stops."""
+    checks: list[Check] = []
+
+    def check(name, value, relation, limit, unit, description, source="spec", hint=""):
+        made = Check.of(name, value, relation, limit, unit, description, source, hint)
+        checks.append(made if not made.passed else dataclasses.replace(made, hint=""))
+
+    if options.valve_open is None:
+        _closed_loop_checks(check, spec.requirements, metrics)
+    _limit_checks(check, spec.requirements, metrics, options.step)
     return checks
 
 

@@ -500,6 +500,105 @@ def build_up_rate(params: BrakeParameters, mu: float, force: float) -> float:
     return point.pole if point is not None else 0.0
 
 
+def _linear_screen(
+    spec: Spec, k: float, forces: np.ndarray, mus: np.ndarray, centre: float
+) -> tuple[list[OperatingPoint], int, float]:
+    """The reduced model's gain bounds at every equilibrium of the envelope (each side, mu and
+    force): the points that self-energise, how many do not, and the highest build-up growth rate."""
+    points, skipped, growth = [], 0, 0.0
+    for side in _sides(spec):
+        params = from_spec(spec, reference=0.0, direction=side, mu=float(mus[0]), gain=k)
+        for mu in mus:
+            for force in forces:
+                point = analyse_point(
+                    params, side, float(mu), float(force), centre, k * _schedule_factor(spec, mu)
+                )
+                growth = max(growth, build_up_rate(params, float(mu), float(force)))
+                if point is None:
+                    skipped += 1
+                    continue
+                points.append(_per_reference_gain(spec, point))
+    return points, skipped, growth
+
+
+def _decisive_points(
+    spec: Spec, k: float, forces: np.ndarray, lo: float, hi: float, centre: float, design_force: float
+) -> list[OperatingPoint]:
+    """At each side and each of :data:`VERIFY_MU_POINTS` friction coefficients, the point nearest
+    one of the :data:`VERIFY_FORCES` levels whose linear upper bound is lowest: where the bound is
+    verified on the nonlinear model."""
+    decisive = []
+    levels = [float(f) * design_force for f in VERIFY_FORCES]
+    for side in _sides(spec):
+        params = from_spec(spec, reference=0.0, direction=side, mu=lo, gain=k)
+        for mu in np.linspace(lo, hi, VERIFY_MU_POINTS):
+            at = [
+                _per_reference_gain(spec, q)
+                for q in (analyse_point(params, side, float(mu), float(f), centre, k) for f in forces)
+                if q
+            ]
+            candidates = [min(at, key=lambda p: abs(p.force - f)) for f in levels] if at else []
+            if candidates:
+                decisive.append(min(candidates, key=lambda p: p.gain_max_binding))
+    return decisive
+
+
+def _seal_sensitivity(spec: Spec, at_worst: list[OperatingPoint]) -> dict[float, float]:
+    """The verified upper bound at the worst point with the seal friction (breakaway and Coulomb
+    force of both cylinders) scaled by each of :data:`SEAL_FACTORS`."""
+    sup, act = spec.support_cylinder, spec.actuator
+    return {
+        factor: verified_bounds(
+            spec,
+            at_worst,
+            support_breakaway=factor * sup.breakaway_force,
+            support_coulomb=factor * sup.coulomb_force,
+            actuator_breakaway=factor * act.breakaway_force,
+            actuator_coulomb=factor * act.coulomb_force,
+        )[0].gain_max
+        for factor in SEAL_FACTORS
+    }
+
+
+def _verification_notices(
+    verified: list[VerifiedPoint], worst: VerifiedPoint, seal_sensitivity: dict[float, float]
+) -> list[str]:
+    notices = []
+    if worst.gain_max > 0 and seal_sensitivity:
+        notices.append(
+            "seal friction (breakaway and Coulomb force of both cylinders) at the worst case: "
+            + ", ".join(
+                f"x{f:g} gives K_max {k:.3g} 1/N ({k / worst.gain_max:.2f})"
+                for f, k in seal_sensitivity.items()
+            )
+        )
+    ratios = [v.ratio for v in verified if math.isfinite(v.ratio)]
+    if ratios:
+        notices.append(
+            f"the linear screen's K_max is {min(ratios):.2f} to {max(ratios):.2f} times the verified one "
+            f"({len(verified)} points, {sum(v.runs for v in verified)} nonlinear runs of "
+            f"{VERIFY_T_END:g} s)"
+        )
+    return notices
+
+
+def _model_notices(growth: float, centre: float) -> list[str]:
+    """What the screen assumes: the build-up's growth rate (no equilibrium) and the valve's centre."""
+    return [
+        f"build-up (valve saturated, force growing): self-energisation growth rate up to {growth:.1f} 1/s "
+        f"(time constant {1e3 / growth:.0f} ms); not an equilibrium, so no gain bound"
+        if growth > 0
+        else "build-up: the brake does not self-energise with the valve wide open",
+        "linear screen: reduced model of [PTMC07] Fig. 2 at the closed-loop equilibria, the valve as a "
+        "second-order system; "
+        + (
+            "zero or positive overlap: the valve rests closed, V_Qdp = 0, no lower bound"
+            if centre == 0
+            else f"underlap {centre:g}: every edge open at the centre, V_Qdp > 0, lower bound Eq. 18"
+        ),
+    ]
+
+
 def check(
     spec: Spec | Design,
     gain: float | None = None,
@@ -528,29 +627,16 @@ def check(
     forces = design_force * np.array(FORCE_FRACTIONS)
     lo, hi = mu_range(spec, forces)
     mus = np.linspace(lo, hi, MU_POINTS)
-    points, notices = [], []
-    skipped = 0
     sides = _sides(spec)
     centre = max(-spec.valve.overlap, 0.0)  # each edge's opening with the spool centred
-    growth = 0.0
     say(f"linear screen at {len(sides) * len(mus) * len(forces)} operating points")
-    for side in sides:
-        params = from_spec(spec, reference=0.0, direction=side, mu=lo, gain=k)
-        for mu in mus:
-            for force in forces:
-                point = analyse_point(
-                    params, side, float(mu), float(force), centre, k * _schedule_factor(spec, mu)
-                )
-                growth = max(growth, build_up_rate(params, float(mu), float(force)))
-                if point is None:
-                    skipped += 1
-                    continue
-                points.append(_per_reference_gain(spec, point))
+    points, skipped, growth = _linear_screen(spec, k, forces, mus, centre)
     if not points:
         raise ValidityError(
             "no operating point of the envelope self-energises (the supporting pressure never exceeds "
             "the actuator pressure); check the sizing first"
         )
+    notices = []
     if skipped:
         notices.append(
             f"{skipped} of {skipped + len(points)} operating points left out: the supporting pressure "
@@ -561,74 +647,24 @@ def check(
     verified: list[VerifiedPoint] = []
     seal_sensitivity: dict[float, float] = {}
     if numerical:
-        decisive = []
-        levels = [float(f) * design_force for f in VERIFY_FORCES]
-        verify_mus = np.linspace(lo, hi, VERIFY_MU_POINTS)
-        for side in sides:
-            params = from_spec(spec, reference=0.0, direction=side, mu=lo, gain=k)
-            for mu in verify_mus:
-                at = [
-                    _per_reference_gain(spec, q)
-                    for q in (analyse_point(params, side, float(mu), float(f), centre, k) for f in forces)
-                    if q
-                ]
-                candidates = [min(at, key=lambda p: abs(p.force - f)) for f in levels] if at else []
-                if candidates:
-                    decisive.append(min(candidates, key=lambda p: p.gain_max_binding))
+        decisive = _decisive_points(spec, k, forces, lo, hi, centre, design_force)
         say(f"the bound verified on the nonlinear model, {len(decisive)} decisive points")
         verified = verified_bounds(spec, decisive)
         worst = min(verified, key=lambda v: v.gain_max)
-        at_worst = [p for p in decisive if (p.side, p.mu, p.force) == (worst.side, worst.mu, worst.force)]
         if seal:
             say("the worst case at half and double the seal friction")
-        for factor in SEAL_FACTORS if seal else ():
-            sup, act = spec.support_cylinder, spec.actuator
-            changed = verified_bounds(
-                spec,
-                at_worst,
-                support_breakaway=factor * sup.breakaway_force,
-                support_coulomb=factor * sup.coulomb_force,
-                actuator_breakaway=factor * act.breakaway_force,
-                actuator_coulomb=factor * act.coulomb_force,
-            )[0]
-            seal_sensitivity[factor] = changed.gain_max
-        if worst.gain_max > 0:
-            notices.append(
-                "seal friction (breakaway and Coulomb force of both cylinders) at the worst case: "
-                + ", ".join(
-                    f"x{f:g} gives K_max {k:.3g} 1/N ({k / worst.gain_max:.2f})"
-                    for f, k in seal_sensitivity.items()
-                )
+            key = (worst.side, worst.mu, worst.force)
+            seal_sensitivity = _seal_sensitivity(
+                spec, [p for p in decisive if (p.side, p.mu, p.force) == key]
             )
-        ratios = [v.ratio for v in verified if math.isfinite(v.ratio)]
-        if ratios:
-            notices.append(
-                f"the linear screen's K_max is {min(ratios):.2f} to {max(ratios):.2f} times the verified one "
-                f"({len(verified)} points, {sum(v.runs for v in verified)} nonlinear runs of "
-                f"{VERIFY_T_END:g} s)"
-            )
-    notices.append(
-        f"build-up (valve saturated, force growing): self-energisation growth rate up to {growth:.1f} 1/s "
-        f"(time constant {1e3 / growth:.0f} ms); not an equilibrium, so no gain bound"
-        if growth > 0
-        else "build-up: the brake does not self-energise with the valve wide open"
-    )
-    notices.append(
-        "linear screen: reduced model of [PTMC07] Fig. 2 at the closed-loop equilibria, the valve as a "
-        "second-order system; "
-        + (
-            "zero or positive overlap: the valve rests closed, V_Qdp = 0, no lower bound"
-            if centre == 0
-            else f"underlap {centre:g}: every edge open at the centre, V_Qdp > 0, lower bound Eq. 18"
-        )
-    )
+        notices += _verification_notices(verified, worst, seal_sensitivity)
+    notices += _model_notices(growth, centre)
     gain_max_linear = worst_max.gain_max_binding
-    gain_max = min(v.gain_max for v in verified) if verified else gain_max_linear
     result = StabilityResult(
         k,
         worst_min.gain_min_binding,
         max(p.gain_min_paper for p in points),
-        gain_max,
+        min(v.gain_max for v in verified) if verified else gain_max_linear,
         worst_min,
         worst_max,
         points,
