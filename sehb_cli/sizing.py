@@ -1,8 +1,20 @@
 """Sizing engine: from a spec to a complete, checked SEHB design ([PTMC07] Sec. 4).
 
-``size(spec)`` resolves the cylinders the spec leaves open (ISO 3320), evaluates the sizing chain
-of :mod:`sehb_cli.physics.brake` and returns every quantity (SI, with its equation) and every
-design check. No I/O, no printing: the command layer renders the result.
+``size(spec)`` resolves the cylinders the spec leaves open (ISO 3320, :func:`resolve`), then runs
+the sizing chain as named steps in the paper's order, each a pure function of SI floats that cites
+the equations it evaluates (the laws themselves are those of :mod:`sehb_cli.physics.brake`):
+
+1. :func:`demand`: deceleration, distances, adhesion and energy ([NOTES] 1)
+2. :func:`forces`: retardation, friction, supporting and normal forces ([PTMC07] Eq. 2, 7 to 9)
+3. :func:`piston_areas` and :func:`pressures` ([PTMC07] Sec. 4.1, Eq. 1)
+4. :func:`self_energisation`: the precondition and the factor ([PTMC07] Eq. 1, 5)
+5. :func:`stiffness_and_strokes` ([PTMC07] Eq. 12, 13), :func:`actuator_spring` (Eq. 10, 11),
+   :func:`retraction` (Sec. 4.1)
+6. :func:`pad_conditions` and :func:`friction_model_minimum` ([PTMC07] Eq. 16, [NOTES] 2)
+7. :func:`design_checks` with :func:`check_hints`, and the notices
+
+:data:`QUANTITIES` names what is reported, in its order, with units, sources and labels. No I/O, no
+printing: the command layer renders the result.
 """
 
 from __future__ import annotations
@@ -279,272 +291,404 @@ def support_force_demand(spec: Spec) -> float:
     )
 
 
-# --- the sizing chain ------------------------------------------------------------------------------
+# --- the sizing chain: one table of what is reported, then the steps in the paper's order ----------
+
+QUANTITIES: tuple[tuple[str, tuple[tuple[str, str, str, str], ...]], ...] = (
+    (
+        "requirements",
+        (
+            ("deceleration_required", "m/s^2", "NOTES 1", "Deceleration for the stopping distance"),
+            ("deceleration", "m/s^2", "NOTES 1", "Design deceleration"),  # "spec" where the spec gives it
+            ("braking_distance", "m", "kinematics", "Braking distance at the design deceleration"),
+            ("stopping_distance", "m", "kinematics", "Stopping distance at the design deceleration"),
+            ("adhesion_demand", "1", "NOTES 1", "Adhesion demand on the gradient"),
+            ("kinetic_energy_per_disc", "J", "NOTES 1", "Kinetic energy per disc"),
+            ("energy_per_disc", "J", "NOTES 1", "Energy per disc (with the gradient share)"),
+        ),
+    ),
+    (
+        "forces",
+        (
+            ("retardation_force", "N", "Eq. 7", "Retardation force per disc"),
+            ("friction_force", "N", "Eq. 8", "Friction force, new wheel"),
+            ("friction_force_worn", "N", "Eq. 8", "Friction force, worn wheel"),
+            ("gear_ratio", "1", "Eq. 9", "Gear ratio i_L"),
+            ("support_force", "N", "Eq. 2, 9", "Supporting force"),
+            ("normal_force_max", "N", "Sec. 3", "Normal force at mu_min"),
+            ("normal_force_min", "N", "Sec. 3", "Normal force at mu_max"),
+            ("peak_power_per_disc", "W", "NOTES 1", "Peak braking power per disc"),
+        ),
+    ),
+    (
+        "hydraulics",
+        (
+            ("support_area_annulus", "m^2", "geometry", "Supporting cylinder, annulus"),
+            ("support_area_bore", "m^2", "geometry", "Supporting cylinder, bore side"),
+            ("actuator_area_bore", "m^2", "geometry", "Actuator, piston face"),
+            ("actuator_area_annulus", "m^2", "geometry", "Actuator, ring side"),
+            ("support_pressure_annulus", "Pa", "Sec. 4.1", "Supporting pressure, annulus"),
+            ("support_pressure_bore", "Pa", "Sec. 4.1", "Supporting pressure, bore side"),
+            ("support_pressure_max", "Pa", "Sec. 4.1", "Highest supporting pressure"),
+            ("actuator_pressure_mu_min", "Pa", "Eq. 1", "Actuator pressure at mu_min"),
+            ("actuator_pressure_mu_max", "Pa", "Eq. 1", "Actuator pressure at mu_max"),
+            ("mu_required_annulus", "1", "Eq. 1", "Self-energisation needs mu >=, annulus"),
+            ("mu_required_bore", "1", "Eq. 1", "Self-energisation needs mu >=, bore side"),
+            ("self_energisation_factor_min", "1", "Eq. 5", "Self-energisation factor at mu_min"),
+            ("self_energisation_factor_max", "1", "Eq. 5", "Self-energisation factor at mu_max"),
+        ),
+    ),
+    (
+        "mechanics",
+        (
+            ("pad_stiffness", "N/m", "Eq. 12", "Pad stiffness"),
+            ("calliper_and_disc_stiffness", "N/m", "spec", "Calliper and disc stiffness"),
+            ("total_stiffness", "N/m", "Eq. 13", "Total stiffness"),
+            ("elastic_deflection", "m", "Eq. 13", "Elastic deflection at mu_min"),
+            ("actuator_stroke_per_braking", "m", "Eq. 13", "Actuator stroke per braking"),
+            ("actuator_oil_volume", "m^3", "NOTES 1", "Actuator oil volume per braking"),
+            ("support_oil_volume", "m^3", "NOTES 1", "Oil per braking, supporting chamber"),
+            ("support_stroke", "m", "NOTES 1", "Supporting-piston stroke per braking"),
+            ("actuator_pressure_force", "N", "Eq. 10", "Counter-pressure force on the actuator"),
+            ("actuator_spring_force_required", "N", "Eq. 11, NOTES 1", "Actuator spring force required"),
+            ("actuator_spring_force_printed", "N", "Eq. 11", "Actuator spring force, as printed"),
+            ("accumulator_retraction_stroke", "m", "NOTES 1", "Retraction stroke from the HP accumulator"),
+            (
+                "accumulator_retraction_stroke_rod_area",
+                "m",
+                "NOTES 1",
+                "Same on the rod area (paper: > 3.5 mm)",
+            ),
+            ("pad_pressure_max", "Pa", "NOTES 1", "Pad pressure at mu_min"),
+            ("pad_pressure_min", "Pa", "NOTES 1", "Pad pressure at mu_max"),
+            ("sliding_speed", "m/s", "NOTES 1", "Sliding speed, new wheel"),
+            ("sliding_speed_worn", "m/s", "NOTES 1", "Sliding speed, worn wheel"),
+        ),
+    ),
+    # evaluated last, at the pad pressures and sliding speeds above; reported with the forces
+    ("forces", (("friction_model_mu_min", "1", "Eq. 16, NOTES 2", "Friction model at full speed, lowest"),)),
+)
+"""What ``sehb size`` reports, in its order (a public contract): per group, each quantity's name,
+SI unit, source and label. The steps below compute the values; :func:`size` attaches these."""
 
 
-def size(spec: Spec) -> SizingResult:
-    """Size the brake: every quantity of the chain and every design check ([PTMC07] Sec. 4)."""
-    spec, choices = resolve(spec)
-    veh, req, fr = spec.vehicle, spec.requirements, spec.friction
-    sup, act, acc = spec.support_cylinder, spec.actuator, spec.accumulators
-    assert sup.bore is not None and sup.rod is not None and act.bore is not None and act.rod is not None
-    out: dict[str, Quantity] = {}
-    checks: list[Check] = []
-    notices: list[str] = []
+def demand(spec: Spec) -> dict[str, float]:
+    """What the requirements demand of each disc: deceleration, distances, adhesion and energy.
 
-    def q(name: str, value: float, unit: str, source: str, label: str, group: str) -> float:
-        out[name] = Quantity(name, float(value), unit, source, label, group)
-        return float(value)
+    The design deceleration is the spec's, or the one the stopping distance needs ([NOTES] 1,
+    :func:`deceleration`). Then, for uniform deceleration d from the speed v0 after the response
+    time t_r (kinematics; [PTMC07] Sec. 4 states the requirement so):
 
-    def check(
-        name: str, value: float, relation: str, limit: float, unit: str, description: str, source: str
-    ) -> None:
-        checks.append(Check.of(name, value, relation, limit, unit, description, source))
+        s_brake = v0^2 / (2 d),    s_stop = v0 t_r + s_brake,
+        adhesion = (d + s g) / g,  E = k_r m v0^2 / (2 n_disc) + m g s s_brake / n_disc  ([NOTES] 1)
 
-    # requirements: deceleration, adhesion, energy
-    g = "requirements"
+    Parameters
+    ----------
+    spec : the resolved spec ([vehicle], [requirements])
+
+    Returns
+    -------
+    deceleration_required, deceleration [m/s^2]; braking_distance, stopping_distance [m];
+    adhesion_demand [-]; kinetic_energy_per_disc, energy_per_disc [J]
+    """
+    req, veh = spec.requirements, spec.vehicle
     d, d_needed = deceleration(spec)
-    q("deceleration_required", d_needed, "m/s^2", "NOTES 1", "Deceleration for the stopping distance", g)
-    q(
-        "deceleration",
-        d,
-        "m/s^2",
-        "spec" if req.deceleration is not None else "NOTES 1",
-        "Design deceleration",
-        g,
-    )
-    braking_distance = q(
-        "braking_distance",
-        veh.max_speed**2 / (2 * d),
-        "m",
-        "kinematics",
-        "Braking distance at the design deceleration",
-        g,
-    )
-    stop = q(
-        "stopping_distance",
-        veh.max_speed * req.response_time + braking_distance,
-        "m",
-        "kinematics",
-        "Stopping distance at the design deceleration",
-        g,
-    )
-    adhesion = q(
-        "adhesion_demand",
-        brake.adhesion_demand(d, req.slope),
-        "1",
-        "NOTES 1",
-        "Adhesion demand on the gradient",
-        g,
-    )
-    e_kin = q(
-        "kinetic_energy_per_disc",
-        brake.kinetic_energy_per_disc(veh.mass, veh.discs, veh.rotary_inertia_factor, veh.max_speed),
-        "J",
-        "NOTES 1",
-        "Kinetic energy per disc",
-        g,
-    )
-    q(
-        "energy_per_disc",
-        e_kin + brake.gradient_energy_per_disc(veh.mass, veh.discs, req.slope, braking_distance),
-        "J",
-        "NOTES 1",
-        "Energy per disc (with the gradient share)",
-        g,
-    )
+    braking_distance = veh.max_speed**2 / (2 * d)
+    e_kin = brake.kinetic_energy_per_disc(veh.mass, veh.discs, veh.rotary_inertia_factor, veh.max_speed)
+    e_gradient = brake.gradient_energy_per_disc(veh.mass, veh.discs, req.slope, braking_distance)
+    return {
+        "deceleration_required": d_needed,
+        "deceleration": d,
+        "braking_distance": braking_distance,
+        "stopping_distance": veh.max_speed * req.response_time + braking_distance,
+        "adhesion_demand": brake.adhesion_demand(d, req.slope),
+        "kinetic_energy_per_disc": e_kin,
+        "energy_per_disc": e_kin + e_gradient,
+    }
 
-    # forces
-    g = "forces"
-    f_d = q(
-        "retardation_force",
-        brake.retardation_force(veh.mass, veh.discs, veh.rotary_inertia_factor, d, req.slope),
-        "N",
-        "Eq. 7",
-        "Retardation force per disc",
-        g,
-    )
-    f_brake = q(
-        "friction_force",
-        brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius),
-        "N",
-        "Eq. 8",
-        "Friction force, new wheel",
-        g,
-    )
-    q(
-        "friction_force_worn",
-        brake.friction_force(f_d, spec.wheel.diameter_worn, spec.disc.friction_radius),
-        "N",
-        "Eq. 8",
-        "Friction force, worn wheel",
-        g,
-    )
-    ratio = q("gear_ratio", spec.calliper.ratio, "1", "Eq. 9", "Gear ratio i_L", g)
-    f_sup = q("support_force", brake.support_force(f_brake, ratio), "N", "Eq. 2, 9", "Supporting force", g)
-    f_n_max = q(
-        "normal_force_max", brake.normal_force(f_brake, fr.mu_min), "N", "Sec. 3", "Normal force at mu_min", g
-    )
-    f_n_min = q(
-        "normal_force_min", brake.normal_force(f_brake, fr.mu_max), "N", "Sec. 3", "Normal force at mu_max", g
-    )
-    q("peak_power_per_disc", f_d * veh.max_speed, "W", "NOTES 1", "Peak braking power per disc", g)
 
-    # hydraulics
-    g = "hydraulics"
-    areas = _support_areas(sup.bore, sup.rod, sup.rod_ends)
-    q("support_area_annulus", areas["annulus"], "m^2", "geometry", "Supporting cylinder, annulus", g)
-    q("support_area_bore", areas["bore"], "m^2", "geometry", "Supporting cylinder, bore side", g)
-    a_ba = q("actuator_area_bore", brake.circle_area(act.bore), "m^2", "geometry", "Actuator, piston face", g)
-    a_ring = q(
-        "actuator_area_annulus",
-        brake.annulus_area(act.bore, act.rod),
-        "m^2",
-        "geometry",
-        "Actuator, ring side",
-        g,
-    )
-    p_side = {s: f_sup / a for s, a in areas.items()}
-    q("support_pressure_annulus", p_side["annulus"], "Pa", "Sec. 4.1", "Supporting pressure, annulus", g)
-    q("support_pressure_bore", p_side["bore"], "Pa", "Sec. 4.1", "Supporting pressure, bore side", g)
-    sides = _sides(spec)
-    p_max = q(
-        "support_pressure_max",
-        max(p_side[s] for s in sides),
-        "Pa",
-        "Sec. 4.1",
-        "Highest supporting pressure",
-        g,
-    )
-    q("actuator_pressure_mu_min", f_n_max / a_ba, "Pa", "Eq. 1", "Actuator pressure at mu_min", g)
-    q("actuator_pressure_mu_max", f_n_min / a_ba, "Pa", "Eq. 1", "Actuator pressure at mu_max", g)
-    mu_req = {s: brake.mu_required(ratio, areas[s], a_ba) for s in areas}
-    q("mu_required_annulus", mu_req["annulus"], "1", "Eq. 1", "Self-energisation needs mu >=, annulus", g)
-    q("mu_required_bore", mu_req["bore"], "1", "Eq. 1", "Self-energisation needs mu >=, bore side", g)
-    governing = max(sides, key=lambda s: mu_req[s])
-    q(
-        "self_energisation_factor_min",
-        brake.self_energisation_factor(fr.mu_min, ratio, areas[governing], a_ba),
-        "1",
-        "Eq. 5",
-        "Self-energisation factor at mu_min",
-        g,
-    )
-    q(
-        "self_energisation_factor_max",
-        brake.self_energisation_factor(fr.mu_max, ratio, areas[governing], a_ba),
-        "1",
-        "Eq. 5",
-        "Self-energisation factor at mu_max",
-        g,
-    )
+def forces(spec: Spec, deceleration: float) -> dict[str, float]:
+    """The forces per disc, vehicle to pads ([PTMC07] Sec. 3, Eq. 2, 7 to 9; [NOTES] 1).
 
-    # mechanics: stiffness chain, strokes, springs, volumes
-    g = "mechanics"
-    c_pad = q(
-        "pad_stiffness",
-        brake.pad_stiffness(spec.pads.lining_modulus, spec.pads.area, spec.pads.thickness),
-        "N/m",
-        "Eq. 12",
-        "Pad stiffness",
-        g,
+        F_d = m / n_disc (k_r d + s g)            [PTMC07] Eq. 7
+        F_brake = F_d d_wheel / (2 r_f)           [PTMC07] Eq. 8 (new wheel; worn wheel beside it)
+        F_Sup = F_brake / i_L                     [PTMC07] Eq. 2, 9
+        F_N = F_brake / (2 mu)                    [PTMC07] Sec. 3: two friction faces
+        P = F_d v0                                [NOTES] 1: peak braking power
+
+    Parameters
+    ----------
+    spec : the resolved spec ([vehicle], [requirements], [wheel], [disc], [calliper], [friction])
+    deceleration : design deceleration d, [m/s^2]
+
+    Returns
+    -------
+    retardation_force, friction_force, friction_force_worn, support_force [N]; gear_ratio [-];
+    normal_force_max (at mu_min), normal_force_min (at mu_max) [N]; peak_power_per_disc F_d v0 [W]
+    """
+    veh, fr = spec.vehicle, spec.friction
+    f_d = brake.retardation_force(  # [PTMC07] Eq. 7
+        veh.mass, veh.discs, veh.rotary_inertia_factor, deceleration, spec.requirements.slope
     )
-    c_cd = q(
-        "calliper_and_disc_stiffness",
-        spec.stiffness.combined,
-        "N/m",
-        "spec",
-        "Calliper and disc stiffness",
-        g,
-    )
-    c_tot = q("total_stiffness", brake.total_stiffness(c_pad, c_cd), "N/m", "Eq. 13", "Total stiffness", g)
-    deflection = q("elastic_deflection", f_n_max / c_tot, "m", "Eq. 13", "Elastic deflection at mu_min", g)
-    stroke = q(
-        "actuator_stroke_per_braking",
-        act.clearance + deflection,
-        "m",
-        "Eq. 13",
-        "Actuator stroke per braking",
-        g,
-    )
-    v_act = q("actuator_oil_volume", stroke * a_ba, "m^3", "NOTES 1", "Actuator oil volume per braking", g)
-    v_sup = q(
-        "support_oil_volume",
-        v_act + acc.high_pressure_capacity,
-        "m^3",
-        "NOTES 1",
-        "Oil per braking, supporting chamber",
-        g,
-    )
-    a_small = min(areas[s] for s in sides)
-    q("support_stroke", v_sup / a_small, "m", "NOTES 1", "Supporting-piston stroke per braking", g)
-    f_dp = q(
-        "actuator_pressure_force",
-        brake.pressure_force(act.counter_pressure, act.rod),
-        "N",
-        "Eq. 10",
-        "Counter-pressure force on the actuator",
-        g,
-    )
-    f_spring_req = q(
-        "actuator_spring_force_required",
-        brake.actuator_spring_force_moment_balance(
-            f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload, ratio, fr.mu_min
+    f_brake = brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius)  # Eq. 8
+    ratio = float(spec.calliper.ratio)  # [PTMC07] Eq. 9
+    return {
+        "retardation_force": f_d,
+        "friction_force": f_brake,
+        "friction_force_worn": brake.friction_force(f_d, spec.wheel.diameter_worn, spec.disc.friction_radius),
+        "gear_ratio": ratio,
+        "support_force": brake.support_force(f_brake, ratio),  # [PTMC07] Eq. 2, 9
+        "normal_force_max": brake.normal_force(f_brake, fr.mu_min),
+        "normal_force_min": brake.normal_force(f_brake, fr.mu_max),
+        "peak_power_per_disc": f_d * veh.max_speed,  # [NOTES] 1
+    }
+
+
+def piston_areas(
+    support_areas: dict[str, float], actuator_bore: float, actuator_rod: float
+) -> dict[str, float]:
+    """The piston areas of the two cylinders (geometry: A = pi D^2 / 4, the ring pi (D^2 - d^2) / 4).
+
+    Parameters
+    ----------
+    support_areas : supporting-cylinder areas by side, "annulus" and "bore", [m^2]
+        (:func:`_support_areas`; both are the annulus on a double rod)
+    actuator_bore : actuator piston diameter d_1BA, [m]
+    actuator_rod : actuator rod diameter d_2BA, [m]
+
+    Returns
+    -------
+    support_area_annulus, support_area_bore, actuator_area_bore (A_BA), actuator_area_annulus [m^2]
+    """
+    return {
+        "support_area_annulus": support_areas["annulus"],
+        "support_area_bore": support_areas["bore"],
+        "actuator_area_bore": brake.circle_area(actuator_bore),
+        "actuator_area_annulus": brake.annulus_area(actuator_bore, actuator_rod),
+    }
+
+
+def pressures(
+    support_force: float,
+    normal_force_max: float,
+    normal_force_min: float,
+    support_areas: dict[str, float],
+    actuator_area: float,
+    sides: tuple[str, ...],
+) -> dict[str, float]:
+    """The supporting and actuator pressures at full braking ([PTMC07] Sec. 4.1, Eq. 1).
+
+        p_Sup = F_Sup / A_Sup on each side, the highest over the sides that carry the force
+        ([PTMC07] Sec. 4.1: 79.3 bar on the 40/25 annulus); p_BA = F_N / A_BA (the actuator
+        presses the pads, [PTMC07] Eq. 1)
+
+    Parameters
+    ----------
+    support_force : F_Sup, [N]
+    normal_force_max, normal_force_min : F_N at mu_min and at mu_max, [N]
+    support_areas : supporting-cylinder areas by side, [m^2]
+    actuator_area : actuator piston face A_BA, [m^2]
+    sides : the sides that carry the force in service (:func:`_sides`)
+
+    Returns
+    -------
+    support_pressure_annulus, support_pressure_bore, support_pressure_max,
+    actuator_pressure_mu_min, actuator_pressure_mu_max [Pa]
+    """
+    p_side = {s: support_force / a for s, a in support_areas.items()}
+    return {
+        "support_pressure_annulus": p_side["annulus"],
+        "support_pressure_bore": p_side["bore"],
+        "support_pressure_max": max(p_side[s] for s in sides),
+        "actuator_pressure_mu_min": normal_force_max / actuator_area,
+        "actuator_pressure_mu_max": normal_force_min / actuator_area,
+    }
+
+
+def self_energisation(
+    spec: Spec,
+    gear_ratio: float,
+    support_areas: dict[str, float],
+    actuator_area: float,
+    sides: tuple[str, ...],
+) -> dict[str, float]:
+    """The self-energisation precondition and factor ([PTMC07] Eq. 1, 5; [NOTES] 3).
+
+        mu_required = i_L A_Sup / (2 A_BA)          [PTMC07] Eq. 1, on each side
+        kappa = 2 mu A_BA / (i_L A_Sup)             [PTMC07] Eq. 5 ([NOTES] 3), at mu_min and mu_max,
+                                                    on the side that needs the highest mu
+
+    Parameters
+    ----------
+    spec : the resolved spec ([friction])
+    gear_ratio : i_L, [-]
+    support_areas : supporting-cylinder areas by side, [m^2]
+    actuator_area : actuator piston face A_BA, [m^2]
+    sides : the sides that carry the force in service (:func:`_sides`)
+
+    Returns
+    -------
+    mu_required_annulus, mu_required_bore, self_energisation_factor_min, self_energisation_factor_max [-]
+    """
+    fr = spec.friction
+    mu_req = {s: brake.mu_required(gear_ratio, support_areas[s], actuator_area) for s in support_areas}
+    governing = support_areas[max(sides, key=lambda s: mu_req[s])]
+    return {
+        "mu_required_annulus": mu_req["annulus"],
+        "mu_required_bore": mu_req["bore"],
+        "self_energisation_factor_min": brake.self_energisation_factor(
+            fr.mu_min, gear_ratio, governing, actuator_area
         ),
-        "N",
-        "Eq. 11, NOTES 1",
-        "Actuator spring force required",
-        g,
-    )
-    q(
-        "actuator_spring_force_printed",
-        brake.actuator_spring_force_printed(
-            f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload, fr.mu_min
+        "self_energisation_factor_max": brake.self_energisation_factor(
+            fr.mu_max, gear_ratio, governing, actuator_area
         ),
-        "N",
-        "Eq. 11",
-        "Actuator spring force, as printed",
-        g,
-    )
-    retraction = q(
-        "accumulator_retraction_stroke",
-        acc.high_pressure_capacity / a_ring,
-        "m",
-        "NOTES 1",
-        "Retraction stroke from the HP accumulator",
-        g,
-    )
-    q(
-        "accumulator_retraction_stroke_rod_area",
-        acc.high_pressure_capacity / brake.circle_area(act.rod),
-        "m",
-        "NOTES 1",
-        "Same on the rod area (paper: > 3.5 mm)",
-        g,
-    )
-    p_pad_max = q("pad_pressure_max", f_n_max / spec.pads.area, "Pa", "NOTES 1", "Pad pressure at mu_min", g)
-    p_pad_min = q("pad_pressure_min", f_n_min / spec.pads.area, "Pa", "NOTES 1", "Pad pressure at mu_max", g)
-    v_slide = q(
-        "sliding_speed",
-        brake.sliding_speed(veh.max_speed, spec.wheel.diameter_new, spec.disc.friction_radius),
-        "m/s",
-        "NOTES 1",
-        "Sliding speed, new wheel",
-        g,
-    )
-    v_slide_worn = q(
-        "sliding_speed_worn",
-        brake.sliding_speed(veh.max_speed, spec.wheel.diameter_worn, spec.disc.friction_radius),
-        "m/s",
-        "NOTES 1",
-        "Sliding speed, worn wheel",
-        g,
-    )
+    }
 
-    # the state-dependent friction model over the pad pressures and speeds of the design
+
+def stiffness_and_strokes(
+    spec: Spec, normal_force_max: float, actuator_area: float, loaded_area: float
+) -> dict[str, float]:
+    """The stiffness chain, the strokes and the oil per braking ([PTMC07] Eq. 12, 13; [NOTES] 1).
+
+        c_pad = E_lin A_pad / h_pad                          [PTMC07] Eq. 12
+        c_tot = (2 / c_pad + 1 / c_cal+disc)^-1              [PTMC07] Eq. 13
+        x = F_N(mu_min) / c_tot, stroke = clearance + x      [PTMC07] Eq. 13
+        V_BA = stroke A_BA, V_Sup = V_BA + V_HP, s_Sup = V_Sup / A_Sup   ([NOTES] 1: the HP
+        accumulator's capacity passes through the supporting chamber too)
+
+    Parameters
+    ----------
+    spec : the resolved spec ([pads], [stiffness], [actuator], [accumulators])
+    normal_force_max : F_N at mu_min, [N]
+    actuator_area : actuator piston face A_BA, [m^2]
+    loaded_area : the smallest supporting-cylinder area that carries the force, [m^2]
+
+    Returns
+    -------
+    pad_stiffness, calliper_and_disc_stiffness, total_stiffness [N/m]; elastic_deflection,
+    actuator_stroke_per_braking, support_stroke [m]; actuator_oil_volume, support_oil_volume [m^3]
+    """
+    pads = spec.pads
+    c_pad = brake.pad_stiffness(pads.lining_modulus, pads.area, pads.thickness)  # [PTMC07] Eq. 12
+    c_cd = float(spec.stiffness.combined)
+    c_tot = brake.total_stiffness(c_pad, c_cd)  # [PTMC07] Eq. 13
+    deflection = normal_force_max / c_tot
+    stroke = spec.actuator.clearance + deflection
+    v_act = stroke * actuator_area
+    v_sup = v_act + spec.accumulators.high_pressure_capacity
+    return {
+        "pad_stiffness": c_pad,
+        "calliper_and_disc_stiffness": c_cd,
+        "total_stiffness": c_tot,
+        "elastic_deflection": deflection,
+        "actuator_stroke_per_braking": stroke,
+        "actuator_oil_volume": v_act,
+        "support_oil_volume": v_sup,
+        "support_stroke": v_sup / loaded_area,
+    }
+
+
+def actuator_spring(spec: Spec, gear_ratio: float) -> dict[str, float]:
+    """The actuator spring force that starts self-energisation ([PTMC07] Eq. 10, 11; [NOTES] 1).
+
+        F_dp = dp_BA pi d_2BA^2 / 4                                       [PTMC07] Eq. 10
+        F_SpringBA >= F_dp + F_fBA + i_L (F_fSup + F_SpringSup) / (2 mu)  moment balance, [NOTES] 1
+        F_SpringBA = F_dp + F_fBA + (F_fSup + F_SpringSup) / (2 mu^2)     [PTMC07] Eq. 11 as printed
+
+    both at mu_min. The moment balance is the reconstruction the check uses; the printed form is
+    reported beside it.
+
+    Parameters
+    ----------
+    spec : the resolved spec ([actuator], [support_cylinder], [friction])
+    gear_ratio : i_L, [-]
+
+    Returns
+    -------
+    actuator_pressure_force, actuator_spring_force_required, actuator_spring_force_printed [N]
+    """
+    act, sup, mu = spec.actuator, spec.support_cylinder, spec.friction.mu_min
+    assert act.rod is not None, "size a resolved spec (sizing.resolve)"
+    f_dp = brake.pressure_force(act.counter_pressure, act.rod)  # [PTMC07] Eq. 10
+    return {
+        "actuator_pressure_force": f_dp,
+        "actuator_spring_force_required": brake.actuator_spring_force_moment_balance(
+            f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload, gear_ratio, mu
+        ),
+        "actuator_spring_force_printed": brake.actuator_spring_force_printed(
+            f_dp, act.breakaway_force, sup.breakaway_force, sup.spring_preload, mu
+        ),
+    }
+
+
+def retraction(spec: Spec, actuator_ring_area: float) -> dict[str, float]:
+    """How far the high-pressure accumulator retracts the actuator ([PTMC07] Sec. 4.1, [NOTES] 1).
+
+        s = V_HP / A_ring, and on the rod area s = V_HP / (pi d_2BA^2 / 4)
+
+    The paper's "more than 3.5 mm" holds on the rod area only (4.07 mm for the prototype; 2.61 mm
+    on the 80/50 ring, [NOTES] 1).
+
+    Parameters
+    ----------
+    spec : the resolved spec ([accumulators], [actuator])
+    actuator_ring_area : the actuator's ring side, [m^2]
+
+    Returns
+    -------
+    accumulator_retraction_stroke, accumulator_retraction_stroke_rod_area [m]
+    """
+    capacity, rod = spec.accumulators.high_pressure_capacity, spec.actuator.rod
+    assert rod is not None, "size a resolved spec (sizing.resolve)"
+    return {
+        "accumulator_retraction_stroke": capacity / actuator_ring_area,
+        "accumulator_retraction_stroke_rod_area": capacity / brake.circle_area(rod),
+    }
+
+
+def pad_conditions(spec: Spec, normal_force_max: float, normal_force_min: float) -> dict[str, float]:
+    """The pad pressures and sliding speeds the friction model is evaluated at ([NOTES] 1).
+
+        p_pad = F_N / A_pad,   v_slide = v0 2 r_f / d_wheel   (new wheel and worn wheel)
+
+    Parameters
+    ----------
+    spec : the resolved spec ([pads], [vehicle], [wheel], [disc])
+    normal_force_max, normal_force_min : F_N at mu_min and at mu_max, [N]
+
+    Returns
+    -------
+    pad_pressure_max, pad_pressure_min [Pa]; sliding_speed, sliding_speed_worn [m/s]
+    """
+    v0, wheel, r_f = spec.vehicle.max_speed, spec.wheel, spec.disc.friction_radius
+    return {
+        "pad_pressure_max": normal_force_max / spec.pads.area,
+        "pad_pressure_min": normal_force_min / spec.pads.area,
+        "sliding_speed": brake.sliding_speed(v0, wheel.diameter_new, r_f),
+        "sliding_speed_worn": brake.sliding_speed(v0, wheel.diameter_worn, r_f),
+    }
+
+
+def friction_model_minimum(
+    spec: Spec, pad_pressures: tuple[float, float], sliding_speeds: tuple[float, float]
+) -> float:
+    """The lowest friction coefficient of the state-dependent model over the design's pad pressures
+    and full-speed sliding speeds, [-] ([PTMC07] Eq. 14 to 16, reconstructed in [NOTES] 2).
+
+    Evaluated at the four corners (p_pad at mu_max and at mu_min, v_slide new and worn wheel).
+
+    Parameters
+    ----------
+    spec : the resolved spec ([friction])
+    pad_pressures : (lowest, highest) pad pressure, [Pa]
+    sliding_speeds : sliding speed with the new wheel and with the worn wheel, [m/s]
+
+    Raises
+    ------
+    ValidityError : the model gives no finite, positive coefficient at a corner
+    """
     model = friction_model(spec)
     try:
-        corners = [model.mu(p, v) for p in (p_pad_min, p_pad_max) for v in (v_slide, v_slide_worn)]
+        corners = [model.mu(p, v) for p in pad_pressures for v in sliding_speeds]
     except (OverflowError, ValueError, ZeroDivisionError):
         corners = [math.nan]
     if not all(math.isfinite(c) and c > 0 for c in corners):
@@ -552,140 +696,304 @@ def size(spec: Spec) -> SizingResult:
             "[friction]: the state-dependent model gives no finite friction coefficient at the design's pad "
             "pressures and sliding speeds; check intercept_coefficient, exponent_coefficient, exponent_power"
         )
-    mu_model = q(
-        "friction_model_mu_min",
-        min(corners),
-        "1",
-        "Eq. 16, NOTES 2",
-        "Friction model at full speed, lowest",
-        "forces",
-    )
+    return min(corners)
+
+
+def friction_notices(
+    spec: Spec, mu_model: float, pad_pressure_min: float, pad_pressure_max: float
+) -> list[str]:
+    """Where the friction model and the spec's mu_min disagree, or the pads leave the model's range
+    ([PTMC07] Sec. 4.2: the fit is valid for 2 to 5 bar; [NOTES] 2).
+
+    Parameters
+    ----------
+    spec : the resolved spec ([friction])
+    mu_model : the model's lowest coefficient at full speed (:func:`friction_model_minimum`), [-]
+    pad_pressure_min, pad_pressure_max : the design's pad pressures, [Pa]
+
+    Returns
+    -------
+    the notices, in the order ``sehb size`` prints them
+    """
+    fr = spec.friction
+    model = friction_model(spec)
+    notices = []
     if mu_model < fr.mu_min:
         notices.append(
             f"the friction model gives mu = {mu_model:.3f} at full speed, below friction.mu_min = "
             f"{fr.mu_min:g}: the checks at mu_min may be optimistic"
         )
-    if not (model.in_validity(p_pad_min) and model.in_validity(p_pad_max)):
+    if not (model.in_validity(pad_pressure_min) and model.in_validity(pad_pressure_max)):
         notices.append(
-            f"pad pressures {p_pad_min / 1e5:.2f} to {p_pad_max / 1e5:.2f} bar leave the friction model's "
-            f"fitted range {fr.pressure_min / 1e5:g} to {fr.pressure_max / 1e5:g} bar (below it the cubic "
-            f"extrapolation, above it mu held at its {fr.pressure_max / 1e5:g} bar value)"
+            f"pad pressures {pad_pressure_min / 1e5:.2f} to {pad_pressure_max / 1e5:.2f} bar leave the "
+            f"friction model's fitted range {fr.pressure_min / 1e5:g} to {fr.pressure_max / 1e5:g} bar "
+            f"(below it the cubic extrapolation, above it mu held at its {fr.pressure_max / 1e5:g} bar value)"
         )
+    return notices
 
-    # checks
-    labels = {"annulus": "annulus", "bore": "bore side"}
-    for s in sides:
-        check(
+
+_SIDE_LABELS = {"annulus": "annulus", "bore": "bore side"}
+
+
+def travel_notices(spec: Spec, mu_required: dict[str, float]) -> list[str]:
+    """The side a single-rod supporting cylinder never loads when the vehicle brakes forward only
+    ([NOTES] 1: the precondition, [PTMC07] Eq. 1, depends on the direction of travel).
+
+    Parameters
+    ----------
+    spec : the resolved spec ([support_cylinder], [vehicle])
+    mu_required : the mu Eq. 1 needs by side, "annulus" and "bore", [-]
+    """
+    sup = spec.support_cylinder
+    if not (sup.rod_ends == "single" and spec.vehicle.travel == "forward"):
+        return []
+    other = "bore" if sup.forward_side == "annulus" else "annulus"
+    return [
+        f"travel = 'forward': the {_SIDE_LABELS[other]} of the supporting cylinder is not checked "
+        f"(it would need mu >= {mu_required[other]:.3f})"
+    ]
+
+
+def design_checks(spec: Spec, v: dict[str, float], sides: tuple[str, ...]) -> list[Check]:
+    """The design checks, in the order ``sehb size`` reports them ([PTMC07] Sec. 4, 4.1, Eq. 1, 11):
+    :func:`requirement_checks`, then :func:`component_checks`.
+
+    Parameters
+    ----------
+    spec : the resolved spec
+    v : the quantities of the chain by name, SI
+    sides : the sides that carry the force in service (:func:`_sides`)
+    """
+    return [*requirement_checks(spec, v, sides), *component_checks(spec, v)]
+
+
+def requirement_checks(spec: Spec, v: dict[str, float], sides: tuple[str, ...]) -> list[Check]:
+    """The checks of what the brake must do ([PTMC07] Eq. 1, Sec. 4, 4.1; [NOTES] 1).
+
+    Self-energisation, mu_required <= mu_min ([PTMC07] Eq. 1), on each side that carries the force;
+    the supporting pressure ([PTMC07] Sec. 4.1) and the adhesion demand ([NOTES] 1) where the spec
+    sets a limit; the stopping distance at the design deceleration ([PTMC07] Sec. 4).
+
+    Parameters
+    ----------
+    spec : the resolved spec ([requirements], [friction])
+    v : the quantities of the chain by name, SI
+    sides : the sides that carry the force in service (:func:`_sides`)
+    """
+    req, fr = spec.requirements, spec.friction
+    checks = [
+        Check.of(
             f"self_energisation_{s}",
-            mu_req[s],
+            v[f"mu_required_{s}"],
             "<=",
             fr.mu_min,
             "1",
-            f"Self-energisation at mu_min, {labels[s]} carrying the force",
+            f"Self-energisation at mu_min, {_SIDE_LABELS[s]} carrying the force",
             "Eq. 1",
         )
-    if sup.rod_ends == "single" and veh.travel == "forward":
-        other = "bore" if sup.forward_side == "annulus" else "annulus"
-        notices.append(
-            f"travel = 'forward': the {labels[other]} of the supporting cylinder is not checked "
-            f"(it would need mu >= {mu_req[other]:.3f})"
-        )
+        for s in sides
+    ]
     if req.max_pressure is not None:
-        check(
-            "support_pressure",
-            p_max,
-            "<=",
-            req.max_pressure,
-            "Pa",
-            "Supporting pressure within max_pressure",
-            "Sec. 4.1",
+        checks.append(
+            Check.of(
+                "support_pressure",
+                v["support_pressure_max"],
+                "<=",
+                req.max_pressure,
+                "Pa",
+                "Supporting pressure within max_pressure",
+                "Sec. 4.1",
+            )
         )
     if req.adhesion_limit is not None:
-        check(
-            "adhesion",
-            adhesion,
-            "<=",
-            req.adhesion_limit,
-            "1",
-            "Adhesion demand within adhesion_limit",
-            "NOTES 1",
+        checks.append(
+            Check.of(
+                "adhesion",
+                v["adhesion_demand"],
+                "<=",
+                req.adhesion_limit,
+                "1",
+                "Adhesion demand within adhesion_limit",
+                "NOTES 1",
+            )
         )
-    check(
-        "stopping_distance",
-        stop,
-        "<=",
-        req.stopping_distance,
-        "m",
-        "Stopping distance at the design deceleration",
-        "Sec. 4",
+    checks.append(
+        Check.of(
+            "stopping_distance",
+            v["stopping_distance"],
+            "<=",
+            req.stopping_distance,
+            "m",
+            "Stopping distance at the design deceleration",
+            "Sec. 4",
+        )
     )
-    check(
-        "actuator_spring",
-        act.spring_force,
-        ">=",
-        f_spring_req,
-        "N",
-        "Actuator spring starts self-energisation",
-        "Eq. 11 (moment balance)",
-    )
-    check(
-        "actuator_stroke",
-        stroke,
-        "<=",
-        act.stroke,
-        "m",
-        "Stroke per braking within the actuator stroke",
-        "Sec. 4.1",
-    )
-    check(
-        "support_chamber_volume",
-        v_sup,
-        "<=",
-        sup.chamber_volume,
-        "m^3",
-        "Oil per braking within a supporting chamber",
-        "Sec. 4.1",
-    )
-    check(
-        "accumulator_retraction",
-        retraction,
-        ">=",
-        stroke,
-        "m",
-        "HP accumulator retracts the actuator past the clearance",
-        "Sec. 4.1",
-    )
+    return checks
 
-    hints = {
+
+def component_checks(spec: Spec, v: dict[str, float]) -> list[Check]:
+    """The checks of the components against the chain ([PTMC07] Eq. 11, Sec. 4.1).
+
+    The actuator spring against the moment balance of [PTMC07] Eq. 11 ([NOTES] 1); the stroke per
+    braking against the actuator's stroke, the oil per braking against a supporting chamber, and the
+    high-pressure accumulator's retraction against the stroke ([PTMC07] Sec. 4.1).
+
+    Parameters
+    ----------
+    spec : the resolved spec ([actuator], [support_cylinder])
+    v : the quantities of the chain by name, SI
+    """
+    stroke = v["actuator_stroke_per_braking"]
+    return [
+        Check.of(
+            "actuator_spring",
+            spec.actuator.spring_force,
+            ">=",
+            v["actuator_spring_force_required"],
+            "N",
+            "Actuator spring starts self-energisation",
+            "Eq. 11 (moment balance)",
+        ),
+        Check.of(
+            "actuator_stroke",
+            stroke,
+            "<=",
+            spec.actuator.stroke,
+            "m",
+            "Stroke per braking within the actuator stroke",
+            "Sec. 4.1",
+        ),
+        Check.of(
+            "support_chamber_volume",
+            v["support_oil_volume"],
+            "<=",
+            spec.support_cylinder.chamber_volume,
+            "m^3",
+            "Oil per braking within a supporting chamber",
+            "Sec. 4.1",
+        ),
+        Check.of(
+            "accumulator_retraction",
+            v["accumulator_retraction_stroke"],
+            ">=",
+            stroke,
+            "m",
+            "HP accumulator retracts the actuator past the clearance",
+            "Sec. 4.1",
+        ),
+    ]
+
+
+def check_hints(spec: Spec, v: dict[str, float], sides: tuple[str, ...]) -> dict[str, str]:
+    """What to change where a check fails, by check name: the field, the direction and how much.
+
+    Self-energisation: the actuator bore, the gear ratio or mu_min that meets [PTMC07] Eq. 1,
+    A_BA >= i_L A_Sup / (2 mu_min); the supporting pressure: the area F_Sup / p_max
+    ([PTMC07] Sec. 4.1); the adhesion: :func:`_adhesion_hint`; the spring, the stroke and the chamber:
+    the value the chain needs; the retraction: the capacity that scales the stroke (V_HP / A_ring).
+
+    Parameters
+    ----------
+    spec : the resolved spec
+    v : the quantities of the chain by name, SI
+    sides : the sides that carry the force in service (:func:`_sides`)
+    """
+    req, mu_min, capacity = spec.requirements, spec.friction.mu_min, spec.accumulators.high_pressure_capacity
+    ratio, a_ba = v["gear_ratio"], v["actuator_area_bore"]
+    area = {s: v[f"support_area_{s}"] for s in ("annulus", "bore")}
+    stroke, retracted = v["actuator_stroke_per_braking"], v["accumulator_retraction_stroke"]
+    return {
         **{
             f"self_energisation_{side}": (
                 "actuator.bore >= "
-                f"{math.sqrt(4 * ratio * areas[side] / (2 * fr.mu_min) / math.pi) * 1e3:.1f} mm, "
-                f"or calliper.gear_ratio <= {2 * fr.mu_min * a_ba / areas[side]:.2f}, or friction.mu_min >= "
-                f"{mu_req[side]:.3f}"
+                f"{math.sqrt(4 * ratio * area[side] / (2 * mu_min) / math.pi) * 1e3:.1f} mm, "
+                f"or calliper.gear_ratio <= {2 * mu_min * a_ba / area[side]:.2f}, or friction.mu_min >= "
+                f"{v[f'mu_required_{side}']:.3f}"
             )
             for side in sides
         },
         "support_pressure": (
             "support_cylinder.bore larger: the loaded area must reach "
-            f"{f_sup / req.max_pressure * 1e4:.2f} cm^2 (now {min(areas[x] for x in sides) * 1e4:.2f}), "
-            f"or requirements.max_pressure >= {p_max / 1e5:.1f} bar"
+            f"{v['support_force'] / req.max_pressure * 1e4:.2f} cm^2 "
+            f"(now {min(area[x] for x in sides) * 1e4:.2f}), "
+            f"or requirements.max_pressure >= {v['support_pressure_max'] / 1e5:.1f} bar"
             if req.max_pressure
             else ""
         ),
-        "adhesion": _adhesion_hint(spec, adhesion),
-        "actuator_spring": f"actuator.spring_force >= {f_spring_req:.0f} N",
+        "adhesion": _adhesion_hint(spec, v["adhesion_demand"]),
+        "actuator_spring": f"actuator.spring_force >= {v['actuator_spring_force_required']:.0f} N",
         "actuator_stroke": f"actuator.stroke >= {stroke * 1e3:.2f} mm",
-        "support_chamber_volume": f"support_cylinder.chamber_volume >= {v_sup * 1e6:.1f} cm^3",
+        "support_chamber_volume": (
+            f"support_cylinder.chamber_volume >= {v['support_oil_volume'] * 1e6:.1f} cm^3"
+        ),
         "accumulator_retraction": (
-            "accumulators.high_pressure_capacity >= "
-            f"{acc.high_pressure_capacity * stroke / retraction * 1e6:.1f} cm^3"
-            if retraction > 0
+            f"accumulators.high_pressure_capacity >= {capacity * stroke / retracted * 1e6:.1f} cm^3"
+            if retracted > 0
             else ""
         ),
     }
-    checks = [c if c.passed else dataclasses.replace(c, hint=hints.get(c.name, "")) for c in checks]
-    return SizingResult(spec, out, tuple(checks), choices, tuple(notices))
+
+
+def _quantities(spec: Spec, values: dict[str, float]) -> dict[str, Quantity]:
+    """The chain's values as :class:`Quantity` objects, in the order and with the units, sources
+    and labels of :data:`QUANTITIES`."""
+    out = {}
+    for group, rows in QUANTITIES:
+        for name, unit, source, label in rows:
+            if name == "deceleration" and spec.requirements.deceleration is not None:
+                source = "spec"
+            out[name] = Quantity(name, float(values[name]), unit, source, label, group)
+    assert out.keys() == values.keys(), "a step's value is missing from QUANTITIES, or the reverse"
+    return out
+
+
+def size(spec: Spec) -> SizingResult:
+    """Size the brake: every quantity of the chain and every design check ([PTMC07] Sec. 4).
+
+    Resolves the open cylinders (:func:`resolve`), then runs the steps in the paper's order:
+    :func:`demand`, :func:`forces` (Eq. 7 to 9), :func:`piston_areas`, :func:`pressures` (Sec. 4.1),
+    :func:`self_energisation` (Eq. 1, 5), :func:`stiffness_and_strokes` (Eq. 12, 13),
+    :func:`actuator_spring` (Eq. 10, 11), :func:`retraction`, :func:`pad_conditions` and
+    :func:`friction_model_minimum` (Eq. 16), and checks the result (:func:`design_checks`, with
+    :func:`check_hints` on those that fail).
+
+    Raises
+    ------
+    SpecError : no ISO 3320 cylinder fits what the spec leaves open
+    ValidityError : the friction model has no finite value at the design's pads
+    """
+    spec, choices = resolve(spec)
+    sup, act = spec.support_cylinder, spec.actuator
+    assert sup.bore is not None and sup.rod is not None and act.bore is not None and act.rod is not None
+    sides = _sides(spec)
+    support_areas = _support_areas(sup.bore, sup.rod, sup.rod_ends)
+    loaded_area = min(support_areas[s] for s in sides)
+
+    v = demand(spec)
+    v |= forces(spec, v["deceleration"])
+    v |= piston_areas(support_areas, act.bore, act.rod)
+    a_ba, f_n_max, f_n_min = v["actuator_area_bore"], v["normal_force_max"], v["normal_force_min"]
+    v |= pressures(v["support_force"], f_n_max, f_n_min, support_areas, a_ba, sides)
+    v |= self_energisation(spec, v["gear_ratio"], support_areas, a_ba, sides)
+    v |= stiffness_and_strokes(spec, f_n_max, a_ba, loaded_area)
+    v |= actuator_spring(spec, v["gear_ratio"])
+    v |= retraction(spec, v["actuator_area_annulus"])
+    v |= pad_conditions(spec, f_n_max, f_n_min)
+    pad_pressures = (v["pad_pressure_min"], v["pad_pressure_max"])
+    v["friction_model_mu_min"] = friction_model_minimum(
+        spec, pad_pressures, (v["sliding_speed"], v["sliding_speed_worn"])
+    )
+
+    notices = [
+        *friction_notices(spec, v["friction_model_mu_min"], *pad_pressures),
+        *travel_notices(spec, {s: v[f"mu_required_{s}"] for s in ("annulus", "bore")}),
+    ]
+    hints = check_hints(spec, v, sides)
+    checks = [
+        c if c.passed else dataclasses.replace(c, hint=hints.get(c.name, ""))
+        for c in design_checks(spec, v, sides)
+    ]
+    return SizingResult(spec, _quantities(spec, v), tuple(checks), choices, tuple(notices))
 
 
 def _adhesion_hint(spec: Spec, adhesion: float) -> str:
