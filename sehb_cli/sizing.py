@@ -180,69 +180,26 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
 
     Supporting cylinder: the smallest bore (with the ISO rod nearest 0.625 x bore, unless the rod is
     given) that keeps the supporting pressure at or under ``requirements.max_pressure`` on every
-    side that carries the force. Actuator: the smallest bore that meets the self-energisation
-    precondition ([PTMC07] Eq. 1) at ``friction.mu_min`` on every such side.
+    side that carries the force (:func:`_support_bore`). Actuator: the smallest bore that meets the
+    self-energisation precondition ([PTMC07] Eq. 1) at ``friction.mu_min`` on every such side
+    (:func:`_actuator_bore`). Returns the resolved spec and the choices made, in that order.
     """
     choices: list[Choice] = []
-    sup = spec.support_cylinder
-    act = spec.actuator
+    sup, act = spec.support_cylinder, spec.actuator
     force_support = support_force_demand(spec)
     sides = _sides(spec)
 
-    def support_ok(bore: float, rod: float) -> bool:
-        if rod >= bore:
-            return False
-        areas = _support_areas(bore, rod, sup.rod_ends)
-        p_max = spec.requirements.max_pressure
-        assert p_max is not None
-        return all(force_support / areas[s] <= p_max for s in sides)
-
-    sup_bore, sup_rod = sup.bore, sup.rod
+    sup_bore = sup.bore
     if sup_bore is None:
-        if spec.requirements.max_pressure is None:
-            raise SpecError(
-                "support_cylinder.bore: omitted, and requirements.max_pressure is not given; "
-                "give a bore, or the pressure limit to choose one by"
-            )
-        bore = iso3320.smallest_bore(lambda b: support_ok(b, sup_rod or iso3320.rod_for_bore(b)))
-        if bore is None:
-            raise SpecError(
-                f"support_cylinder.bore: no ISO 3320 bore keeps the supporting pressure under "
-                f"{spec.requirements.max_pressure / 1e5:g} bar"
-            )
-        sup_bore = bore
-        choices.append(
-            Choice(
-                "support_cylinder.bore",
-                bore,
-                "m",
-                f"smallest ISO 3320 bore with supporting pressure <= "
-                f"{spec.requirements.max_pressure / 1e5:g} bar",
-            )
-        )
-    sup_rod = _rod("support_cylinder", sup_bore, sup_rod, choices)
+        sup_bore, choice = _support_bore(spec, force_support, sides)
+        choices.append(choice)
+    sup_rod = _rod("support_cylinder", sup_bore, sup.rod, choices)
 
-    areas = _support_areas(sup_bore, sup_rod, sup.rod_ends)
-    act_bore, act_rod = act.bore, act.rod
+    act_bore = act.bore
     if act_bore is None:
-        ratio = spec.calliper.ratio
-        mu_min = spec.friction.mu_min
-        bore = iso3320.smallest_bore(
-            lambda b: (
-                all(brake.mu_required(ratio, areas[s], brake.circle_area(b)) <= mu_min for s in sides)
-                and (act_rod is None or act_rod < b)
-            )
-        )
-        if bore is None:
-            raise SpecError(
-                "actuator.bore: no ISO 3320 bore meets the self-energisation precondition "
-                f"at mu_min = {mu_min:g}"
-            )
-        act_bore = bore
-        choices.append(
-            Choice("actuator.bore", bore, "m", f"smallest ISO 3320 bore meeting Eq. 1 at mu_min = {mu_min:g}")
-        )
-    act_rod = _rod("actuator", act_bore, act_rod, choices)
+        act_bore, choice = _actuator_bore(spec, _support_areas(sup_bore, sup_rod, sup.rod_ends), sides)
+        choices.append(choice)
+    act_rod = _rod("actuator", act_bore, act.rod, choices)
 
     resolved = spec.model_copy(
         update={
@@ -251,6 +208,63 @@ def resolve(spec: Spec) -> tuple[Spec, tuple[Choice, ...]]:
         }
     )
     return resolved, tuple(choices)
+
+
+def _support_bore(spec: Spec, force_support: float, sides: tuple[str, ...]) -> tuple[float, Choice]:
+    """The smallest ISO 3320 supporting-cylinder bore that keeps F_Sup / A_Sup <= max_pressure on
+    every side that carries the force ([PTMC07] Sec. 4.1), with the spec's rod or the ISO rod for
+    the bore; and the choice to record.
+
+    Raises
+    ------
+    SpecError : no max_pressure to choose by, or no ISO 3320 bore meets it
+    """
+    sup, p_max = spec.support_cylinder, spec.requirements.max_pressure
+    if p_max is None:
+        raise SpecError(
+            "support_cylinder.bore: omitted, and requirements.max_pressure is not given; "
+            "give a bore, or the pressure limit to choose one by"
+        )
+
+    def support_ok(bore: float, rod: float) -> bool:
+        if rod >= bore:
+            return False
+        areas = _support_areas(bore, rod, sup.rod_ends)
+        return all(force_support / areas[s] <= p_max for s in sides)
+
+    bore = iso3320.smallest_bore(lambda b: support_ok(b, sup.rod or iso3320.rod_for_bore(b)))
+    if bore is None:
+        raise SpecError(
+            f"support_cylinder.bore: no ISO 3320 bore keeps the supporting pressure under {p_max / 1e5:g} bar"
+        )
+    reason = f"smallest ISO 3320 bore with supporting pressure <= {p_max / 1e5:g} bar"
+    return bore, Choice("support_cylinder.bore", bore, "m", reason)
+
+
+def _actuator_bore(
+    spec: Spec, support_areas: dict[str, float], sides: tuple[str, ...]
+) -> tuple[float, Choice]:
+    """The smallest ISO 3320 actuator bore that meets the self-energisation precondition
+    i_L A_Sup / (2 A_BA) <= mu_min ([PTMC07] Eq. 1) on every side that carries the force, and
+    larger than the spec's rod where one is given; and the choice to record.
+
+    Raises
+    ------
+    SpecError : no ISO 3320 bore meets it
+    """
+    ratio, mu_min, rod = spec.calliper.ratio, spec.friction.mu_min, spec.actuator.rod
+    bore = iso3320.smallest_bore(
+        lambda b: (
+            all(brake.mu_required(ratio, support_areas[s], brake.circle_area(b)) <= mu_min for s in sides)
+            and (rod is None or rod < b)
+        )
+    )
+    if bore is None:
+        raise SpecError(
+            f"actuator.bore: no ISO 3320 bore meets the self-energisation precondition at mu_min = {mu_min:g}"
+        )
+    reason = f"smallest ISO 3320 bore meeting Eq. 1 at mu_min = {mu_min:g}"
+    return bore, Choice("actuator.bore", bore, "m", reason)
 
 
 def _rod(section: str, bore: float, rod: float | None, choices: list[Choice]) -> float:

@@ -6,11 +6,11 @@ Exports the revision with ``git archive`` into a temporary folder and runs ``seh
 tree, as a whole process, on the built-in prototype, on every spec in configs/, examples/ and
 tests/data/ (those it refuses as not a spec, train files and fit data, are compared by their
 error), and on variants of the prototype that reach the branches the files do not: resolution of
-open bores and rods, one direction of travel, a double rod, failing checks with their hints,
-notices, a friction model without a finite value. Each case runs three ways: ``--json``, the text
-report at 120 columns, and ``-o`` (the TOML written). Exit code, stdout, stderr and the written
-file must be identical byte for byte; the JSON is byte-identical only if its keys, their order and
-every float are. Exit 0 when all are.
+open bores and rods and the errors where none fits, one direction of travel, a double rod, failing
+checks with their hints, notices, a friction model without a finite value. Each case runs three
+ways: ``--json``, the text report at 120 columns, and ``-o`` (the TOML written). Exit code, stdout,
+stderr and the written file must be identical byte for byte; the JSON is byte-identical only if
+its keys, their order and every float are. Exit 0 when all are.
 """
 
 from __future__ import annotations
@@ -52,6 +52,14 @@ VARIANTS: dict[str, list[tuple[str, str]]] = {
         ('chamber_volume = "38 ml"', 'chamber_volume = "10 ml"'),
         ("gear_ratio = 1.8", "gear_ratio = 5.0"),
     ],
+    "open-support-without-limit": [('bore = "40 mm"', "# bore")],
+    "open-support-out-of-series": [
+        ('bore = "40 mm"', "# bore"),
+        ("# adhesion_limit and max_pressure", 'max_pressure = "1 bar"\n#'),
+        ('mass = "13.6 t"', 'mass = "100 t"'),
+    ],
+    "open-actuator-out-of-series": [('bore = "80 mm"', "# bore"), ('bore = "40 mm"', 'bore = "320 mm"')],
+    "rod-as-large-as-bore": [('rod = "25 mm"', 'rod = "40 mm"')],
     "adhesion-below-slope": [("# adhesion_limit and max_pressure", "adhesion_limit = 0.03\n#")],
     "mu-min-above-model": [("mu_min = 0.30 ", "mu_min = 0.40 ")],
     "pads-out-of-range": [('area = "350 cm^2"', 'area = "100 cm^2"')],
