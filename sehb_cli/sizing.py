@@ -420,7 +420,7 @@ def demand(spec: Spec) -> dict[str, float]:
     }
 
 
-def forces(spec: Spec, deceleration: float) -> dict[str, float]:
+def forces(spec: Spec, design_deceleration: float) -> dict[str, float]:
     """The forces per disc, vehicle to pads ([PTMC07] Sec. 3, Eq. 2, 7 to 9; [NOTES] 1).
 
         F_d = m / n_disc (k_r d + s g)            [PTMC07] Eq. 7
@@ -432,7 +432,7 @@ def forces(spec: Spec, deceleration: float) -> dict[str, float]:
     Parameters
     ----------
     spec : the resolved spec ([vehicle], [requirements], [wheel], [disc], [calliper], [friction])
-    deceleration : design deceleration d, [m/s^2]
+    design_deceleration : d, [m/s^2]
 
     Returns
     -------
@@ -441,7 +441,7 @@ def forces(spec: Spec, deceleration: float) -> dict[str, float]:
     """
     veh, fr = spec.vehicle, spec.friction
     f_d = brake.retardation_force(  # [PTMC07] Eq. 7
-        veh.mass, veh.discs, veh.rotary_inertia_factor, deceleration, spec.requirements.slope
+        veh.mass, veh.discs, veh.rotary_inertia_factor, design_deceleration, spec.requirements.slope
     )
     f_brake = brake.friction_force(f_d, spec.wheel.diameter_new, spec.disc.friction_radius)  # Eq. 8
     ratio = float(spec.calliper.ratio)  # [PTMC07] Eq. 9
