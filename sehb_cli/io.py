@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import difflib
 import tomllib
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import tomli_w
 from pydantic import ValidationError
 
 from sehb_cli.errors import SpecError
@@ -32,6 +29,10 @@ BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_eq
 
 PROTOTYPE = "ifas-prototype.toml"
 BUILTIN = "built-in prototype (ifas-prototype.toml)"
+DATA = Path(__file__).resolve().parent / "data"
+"""The package's data folder (installed beside the modules, see ``package-data`` in pyproject.toml).
+Read as a path, not through ``importlib.resources``, whose import costs the short commands
+several milliseconds at start-up."""
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,7 @@ class LoadedSpec:
 
 def prototype_text() -> str:
     """The text of the packaged prototype spec (the paper's design, [PTMC07] Sec. 4)."""
-    return resources.files("sehb_cli").joinpath("data", PROTOTYPE).read_text(encoding="utf-8")
+    return (DATA / PROTOTYPE).read_text(encoding="utf-8")
 
 
 def parse_toml(text: str, source: str) -> dict[str, Any]:
@@ -141,6 +142,8 @@ def _required_fields(section: str) -> list[str]:
 
 def format_errors(exc: ValidationError) -> list[str]:
     """One line per validation error: ``section.field: value: what is wrong and expected``."""
+    import difflib
+
     lines = []
     errors = exc.errors(include_url=False)
     # a misspelt key shows as an unknown field and a missing one: say it once, at the misspelling
@@ -190,6 +193,8 @@ def _unknown(loc: tuple[Any, ...], path: str) -> str:
 
 
 def _did_you_mean(word: str, options: list[str]) -> str:
+    import difflib
+
     close = difflib.get_close_matches(word, options, n=1)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
@@ -277,6 +282,8 @@ def check_outputs(outputs: dict[str, Path | None], force: bool) -> None:
 
 def write_toml(path: Path, data: dict[str, Any], *, force: bool = False, header: str = "") -> None:
     """Write ``data`` as TOML; refuses to overwrite an existing file unless ``force``."""
+    import tomli_w
+
     refuse_overwrite(path, force)
     text = tomli_w.dumps(_drop_none(data))
     try:

@@ -15,11 +15,11 @@ prototype (the packaged ``ifas-prototype.toml``, see :func:`merge_with_defaults`
 * the vehicle, route and wheel data that describe a particular vehicle (never inherited).
 """
 
-from __future__ import annotations
-
+# No ``from __future__ import annotations`` here: pydantic then takes the field annotations as
+# objects, instead of evaluating some 150 strings at import (start-up of every command).
 import math
 import typing
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Self
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
@@ -68,9 +68,14 @@ HeatTransfer = Annotated[float, _quantity("W/(m**2*K)")]
 
 
 class Section(BaseModel):
-    """A spec section: strict (unknown keys are errors), frozen, validated on assignment."""
+    """A spec section: strict (unknown keys are errors), frozen, validated on assignment.
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    ``defer_build``: a section's own validator is built only when a section is validated on its
+    own. A spec is validated by :class:`Spec`, whose validator holds every section's schema;
+    built at import as well, each section's would be built twice, for nothing, at every start.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, defer_build=True)
 
 
 class Vehicle(Section):
@@ -169,7 +174,7 @@ class Requirements(Section):
     )
 
     @model_validator(mode="after")
-    def _reasons_given(self) -> Requirements:
+    def _reasons_given(self) -> Self:
         for name, reason in self.known_failures.items():
             if not reason.strip():
                 raise ValueError(f"known_failures.{name}: give the reason the design fails it")
@@ -183,7 +188,7 @@ class Wheel(Section):
     diameter_worn: Length = Field(ge=0.2, le=1.6, description="Diameter of a fully worn wheel [m]")
 
     @model_validator(mode="after")
-    def _worn_not_larger(self) -> Wheel:
+    def _worn_not_larger(self) -> Self:
         if self.diameter_worn > self.diameter_new:
             raise ValueError(
                 f"diameter_worn {self.diameter_worn:g} m is larger than diameter_new "
@@ -243,7 +248,7 @@ class Friction(Section):
     )
 
     @model_validator(mode="after")
-    def _ordered(self) -> Friction:
+    def _ordered(self) -> Self:
         if self.mu_min > self.mu_max:
             raise ValueError(f"mu_min {self.mu_min:g} is larger than mu_max {self.mu_max:g}")
         if self.pressure_min >= self.pressure_max:
@@ -265,7 +270,7 @@ class Calliper(Section):
     )
 
     @model_validator(mode="after")
-    def _one_form(self) -> Calliper:
+    def _one_form(self) -> Self:
         levers = (self.support_lever is not None, self.friction_lever is not None)
         if self.gear_ratio is not None and any(levers):
             raise ValueError("give either gear_ratio or support_lever and friction_lever, not both")
@@ -297,7 +302,7 @@ class _Cylinder(Section):
     )
 
     @model_validator(mode="after")
-    def _rod_in_bore(self) -> _Cylinder:
+    def _rod_in_bore(self) -> Self:
         if self.bore is not None and self.rod is not None and self.rod >= self.bore:
             raise ValueError(f"rod {self.rod * 1e3:g} mm must be smaller than bore {self.bore * 1e3:g} mm")
         return self
@@ -356,7 +361,7 @@ class Actuator(_Cylinder):
     )
 
     @model_validator(mode="after")
-    def _stroke_covers_clearance(self) -> Actuator:
+    def _stroke_covers_clearance(self) -> Self:
         if self.clearance >= self.stroke:
             raise ValueError(
                 f"clearance {self.clearance * 1e3:g} mm must be smaller than stroke {self.stroke * 1e3:g} mm"
@@ -390,7 +395,7 @@ class StiffnessSection(Section):
     damping: Damping = Field(ge=0, le=1e8, description="Damping of the pad contact [N s/m]")
 
     @model_validator(mode="after")
-    def _one_form(self) -> StiffnessSection:
+    def _one_form(self) -> Self:
         parts = (self.calliper is not None, self.disc is not None)
         if self.calliper_and_disc is not None and any(parts):
             raise ValueError("give either calliper_and_disc or calliper and disc, not both")
@@ -473,7 +478,7 @@ class Accumulators(Section):
     )
 
     @model_validator(mode="after")
-    def _gas_exceeds_capacity(self) -> Accumulators:
+    def _gas_exceeds_capacity(self) -> Self:
         for side in ("high_pressure", "low_pressure"):
             if getattr(self, f"{side}_gas_volume") <= getattr(self, f"{side}_capacity"):
                 raise ValueError(
@@ -524,7 +529,7 @@ class Controller(Section):
     )
 
     @model_validator(mode="after")
-    def _schedule(self) -> Controller:
+    def _schedule(self) -> Self:
         if self.type == "scheduled":
             if self.mu_ref is None:
                 raise ValueError("type 'scheduled' needs mu_ref, the friction coefficient of the gain")
@@ -637,7 +642,7 @@ class Thermal(Section):
     )
 
     @model_validator(mode="after")
-    def _geometry(self) -> Thermal:
+    def _geometry(self) -> Self:
         if self.material == "generic":
             missing = [n for n in ("density", "specific_heat", "conductivity") if getattr(self, n) is None]
             if missing:
@@ -778,7 +783,7 @@ class Spec(BaseModel):
     )
 
     @model_validator(mode="after")
-    def _geometry(self) -> Spec:
+    def _geometry(self) -> Self:
         if 2.0 * self.disc.friction_radius >= self.wheel.diameter_worn:
             raise ValueError(
                 f"disc.friction_radius {self.disc.friction_radius * 1e3:g} mm does not fit "

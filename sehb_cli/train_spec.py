@@ -48,7 +48,9 @@ GRADIENT_MAX = 80.0
 
 
 class Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    # defer_build: validated through TrainSpec, whose validator holds each section's schema (see
+    # sehb_cli.spec.Section)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, defer_build=True)
 
 
 def _pairs(kind: str, value_name: str, low: float, high: float) -> Any:
