@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import difflib
 import tomllib
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -29,10 +31,6 @@ BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_eq
 
 PROTOTYPE = "ifas-prototype.toml"
 BUILTIN = "built-in prototype (ifas-prototype.toml)"
-DATA = Path(__file__).resolve().parent / "data"
-"""The package's data folder (installed beside the modules, see ``package-data`` in pyproject.toml).
-Read as a path, not through ``importlib.resources``, whose import costs the short commands
-several milliseconds at start-up."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +47,7 @@ class LoadedSpec:
 
 def prototype_text() -> str:
     """The text of the packaged prototype spec (the paper's design, [PTMC07] Sec. 4)."""
-    return (DATA / PROTOTYPE).read_text(encoding="utf-8")
+    return resources.files("sehb_cli").joinpath("data", PROTOTYPE).read_text(encoding="utf-8")
 
 
 def parse_toml(text: str, source: str) -> dict[str, Any]:
@@ -142,8 +140,6 @@ def _required_fields(section: str) -> list[str]:
 
 def format_errors(exc: ValidationError) -> list[str]:
     """One line per validation error: ``section.field: value: what is wrong and expected``."""
-    import difflib
-
     lines = []
     errors = exc.errors(include_url=False)
     # a misspelt key shows as an unknown field and a missing one: say it once, at the misspelling
@@ -193,8 +189,6 @@ def _unknown(loc: tuple[Any, ...], path: str) -> str:
 
 
 def _did_you_mean(word: str, options: list[str]) -> str:
-    import difflib
-
     close = difflib.get_close_matches(word, options, n=1)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
@@ -282,7 +276,7 @@ def check_outputs(outputs: dict[str, Path | None], force: bool) -> None:
 
 def write_toml(path: Path, data: dict[str, Any], *, force: bool = False, header: str = "") -> None:
     """Write ``data`` as TOML; refuses to overwrite an existing file unless ``force``."""
-    import tomli_w
+    import tomli_w  # only here: no reading command needs it at start-up
 
     refuse_overwrite(path, force)
     text = tomli_w.dumps(_drop_none(data))
