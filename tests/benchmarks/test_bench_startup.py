@@ -47,7 +47,10 @@ _AT_WORK = (
     "class A(BaseModel):\n"
     "    x: float = Field(ge=0)\n"
     "A(x=1)\n"
-    "import typer._adapters\n"
+    "try:\n"
+    "    import typer._adapters  # typer's coercion of parameters (private; absent before 0.2x)\n"
+    "except ImportError:\n"
+    "    pass\n"
     "TypeAdapter(int)\n"
 )
 FLOOR = [sys.executable, "-c", _FLOOR]
