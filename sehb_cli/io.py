@@ -9,7 +9,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import tomli_w
 from pydantic import ValidationError
 
 from sehb_cli.errors import SpecError
@@ -277,6 +276,8 @@ def check_outputs(outputs: dict[str, Path | None], force: bool) -> None:
 
 def write_toml(path: Path, data: dict[str, Any], *, force: bool = False, header: str = "") -> None:
     """Write ``data`` as TOML; refuses to overwrite an existing file unless ``force``."""
+    import tomli_w  # only here: no reading command needs it at start-up
+
     refuse_overwrite(path, force)
     text = tomli_w.dumps(_drop_none(data))
     try:
