@@ -4,8 +4,6 @@ Each command lives in its own module of :mod:`sehb_cli.commands` (options, one e
 view); this module holds what they share at the outermost edge: every error ends in one
 ``error:`` line and a documented exit code, never a traceback."""
 
-from __future__ import annotations
-
 import sys
 import warnings
 from typing import Annotated, Any

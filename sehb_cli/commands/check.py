@@ -1,7 +1,5 @@
 """``sehb check``: every design of a folder against its requirements (the CI gate)."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Any
 

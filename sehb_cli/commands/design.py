@@ -1,7 +1,5 @@
 """``sehb design``: the hardware the spec leaves open, searched until a design passes the gate."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -36,15 +34,15 @@ def design(
     Exit 0 with a design, 1 when none passes or the requirements conflict (the report names them and
     the smallest change that resolves them), 2 on bad input.
     """
-    from sehb_cli import design as engine
     from sehb_cli import io
     from sehb_cli.sizing import spec_to_dict
     from sehb_cli.views import design as view
     from sehb_cli.views.common import shorten
 
     with f.Frame(json_out, outputs={"--output": output}, force=force, compiles=True) as frame:
-        ratios = engine.GEAR_RATIOS if gear_ratios is None else _ratios(gear_ratios)
+        ratios = None if gear_ratios is None else _ratios(gear_ratios)
         loaded = frame.load(spec)
+        from sehb_cli import design as engine  # the compiled core, once the spec is read
 
         def progress(done: int, total: int, c: Any) -> None:
             if not json_out:
@@ -56,7 +54,12 @@ def design(
                 typer.echo(head + state, err=True)
 
         result = engine.design(
-            loaded.spec, loaded.defaults, loaded.default_sections, loaded.source, progress, ratios=ratios
+            loaded.spec,
+            loaded.defaults,
+            loaded.default_sections,
+            loaded.source,
+            progress,
+            ratios=engine.GEAR_RATIOS if ratios is None else ratios,
         )
         if output is not None and result.spec is not None:
             io.write_toml(

@@ -1,7 +1,5 @@
 """``sehb duty``: repeated stops and a drag braking, the disc temperature over them."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 
@@ -71,13 +69,14 @@ def duty(
     beside them. Exit 0 when the duty meets the requirements, 1 when not, 2 on bad input, 3 when
     an integration fails.
     """
-    from sehb_cli import duty as engine
     from sehb_cli import io
     from sehb_cli.views import duty as view
 
     outputs = {"--csv": csv, "--plot": plot}
     with f.Frame(json_out, outputs=outputs, force=force, compiles=True, plot=plot) as frame:
         design = frame.design(spec)
+        from sehb_cli import duty as engine  # the compiled core, once the spec is read
+
         options = engine.DutyOptions(
             stops=stops,
             stop_speed=f.quantity(speed, "m/s", "--speed"),

@@ -1,7 +1,5 @@
 """``sehb fit``: spec values that were not measured, fitted to what was."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 

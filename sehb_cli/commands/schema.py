@@ -1,7 +1,5 @@
 """``sehb schema``: the JSON Schema of the spec."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 

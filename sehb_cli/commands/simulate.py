@@ -1,7 +1,5 @@
 """``sehb simulate``: the closed-loop step response of the nonlinear brake model."""
 
-from __future__ import annotations
-
 import math
 from pathlib import Path
 from typing import Annotated
@@ -74,12 +72,13 @@ def simulate(
     3 when the integration fails.
     """
     from sehb_cli import io
-    from sehb_cli.simulate import StepOptions, step_response
     from sehb_cli.views import simulate as view
 
     outputs = {"--csv": csv, "--plot": plot}
     with f.Frame(json_out, outputs=outputs, force=force, compiles=True, plot=plot) as frame:
         design = frame.design(spec)
+        from sehb_cli.simulate import StepOptions, step_response  # the compiled core, once the spec is read
+
         f.check_choices(friction, direction)
         step_value = f.quantity(step, "N", "--step")
         options = StepOptions(

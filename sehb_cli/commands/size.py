@@ -1,7 +1,5 @@
 """``sehb size``: the sizing of [PTMC07] Sec. 4 and its design checks."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 
@@ -23,11 +21,12 @@ def size(
     Exit 0 when every check passes, 1 when one fails, 2 on bad input.
     """
     from sehb_cli import io
-    from sehb_cli.views import size as view
 
     with Frame(json_out, outputs={"--output": output}, force=force) as frame:
         result = frame.design(spec).sizing
         if output is not None:
+            from sehb_cli.views import size as view
+
             io.write_toml(
                 output,
                 view.design_document(result, frame.source or ""),
@@ -40,6 +39,8 @@ def size(
     assert loaded is not None
 
     def render(console, result, source):  # type: ignore[no-untyped-def]
+        from sehb_cli.views import size as view  # rich's tables only when a report is printed
+
         view.render_sizing(console, result, source, loaded.defaults, loaded.default_sections)
 
     frame.finish(result, render, (output,), extra={"defaults": list(loaded.defaults)})

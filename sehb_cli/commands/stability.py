@@ -1,7 +1,5 @@
 """``sehb check-stability``: the gain over the whole operating envelope."""
 
-from __future__ import annotations
-
 from typing import Annotated
 
 import typer
@@ -26,11 +24,12 @@ def check_stability(
 
     Exit 0 when the gain is stable everywhere, 1 when it is unstable somewhere, 2 on bad input.
     """
-    from sehb_cli import stability
     from sehb_cli.views import stability as view
 
     with f.Frame(json_out, compiles=True) as frame:
         design = frame.design(spec)
+        from sehb_cli import stability  # the compiled core, once the spec is read
+
         gain_value = f.quantity(gain, "1/N", "--gain")
         if gain_value is not None:
             f.check_gain(gain_value)

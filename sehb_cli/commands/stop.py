@@ -1,7 +1,5 @@
 """``sehb stop``: a whole stop from speed to standstill, the brake coupled to the vehicle."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 
@@ -54,12 +52,13 @@ def stop(
     Exit 0 when the stop meets the requirements, 1 when not, 2 on bad input, 3 when the integration fails.
     """
     from sehb_cli import io
-    from sehb_cli import stop as engine
     from sehb_cli.views import stop as view
 
     outputs = {"--csv": csv, "--plot": plot}
     with f.Frame(json_out, outputs=outputs, force=force, compiles=True, plot=plot) as frame:
         design = frame.design(spec)
+        from sehb_cli import stop as engine  # the compiled core, once the spec is read
+
         f.check_choices(friction, direction)
         options = engine.StopOptions(
             speed=f.quantity(speed, "m/s", "--speed"),

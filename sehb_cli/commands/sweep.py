@@ -1,7 +1,5 @@
 """``sehb sweep``: simulate, stop or check-stability over parameter distributions or grids."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Any
 

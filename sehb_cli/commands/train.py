@@ -1,7 +1,5 @@
 """``sehb train``: a whole train braked as EN 14531 calculates it."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Any
 

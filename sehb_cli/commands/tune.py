@@ -1,7 +1,5 @@
 """``sehb tune``: the force controller for the spec's hardware."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 
@@ -24,11 +22,12 @@ def tune(
     2 on bad input.
     """
     from sehb_cli import io
-    from sehb_cli import tune as engine
     from sehb_cli.views import tune as view
 
     with f.Frame(json_out, outputs={"--output": output}, force=force, compiles=True) as frame:
         design = frame.design(spec)
+        from sehb_cli import tune as engine  # the compiled core, once the spec is read
+
         result = engine.tune(design, progress=frame.progress("tune"))
         if output is not None:
             io.write_toml(
