@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -53,18 +54,81 @@ class Run:
     err: str
 
 
+WRITES = {"-o", "--output", "--csv", "--plot", "--junit"}
+"""Options that write a file: a run given one is never shared (see :func:`run_sehb`)."""
+_SHARED: list[Path] = []
+
+
+def _run_key(argv: list[str], cwd: Path | None, env: dict[str, str] | None) -> str | None:
+    """What a run of ``sehb`` depends on, hashed: its arguments, folder and environment, the
+    package's source, and the content of every file (or folder of TOMLs) it names. None for a run
+    that writes a file, names a path that does not exist yet, or runs in no shared folder."""
+    import hashlib
+
+    if not _SHARED or any(a in WRITES or a.split("=")[0] in WRITES for a in argv):
+        return None
+    environment = sorted((k, v) for k, v in (env or os.environ).items() if not k.startswith("PYTEST_"))
+    digest = hashlib.sha256(repr((argv, str(cwd), environment)).encode())
+    for path in sorted((ROOT / "sehb_cli").rglob("*.py")):
+        digest.update(path.read_bytes())
+    base = cwd or Path.cwd()
+    for arg in argv:
+        if "/" not in arg and not arg.endswith(".toml"):
+            continue
+        path = base / arg
+        if path.is_file():
+            digest.update(path.read_bytes())
+        elif path.is_dir():
+            for item in sorted(path.rglob("*")):
+                if item.is_file():
+                    digest.update(item.name.encode() + item.read_bytes())
+        else:
+            return None  # perhaps an output: not shared
+    return digest.hexdigest()
+
+
+def run_sehb(
+    argv: list[str], cwd: Path | None = None, env: dict[str, str] | None = None, timeout: float = 120
+) -> subprocess.CompletedProcess:
+    """``python -m sehb_cli ARGV`` in a subprocess, stdout and stderr piped. A run that only
+    reads its inputs is made once per test session and shared by every test that makes the same
+    run with the same inputs (across xdist workers, by a lock file): the same command on the same
+    files and source gives the same output, and the heavy ones (the gate, check-stability) would
+    otherwise run several times a session."""
+    import fcntl
+    import json
+
+    command = [sys.executable, "-m", "sehb_cli", *argv]
+    key = _run_key(argv, cwd, env)
+    if key is None:
+        return subprocess.run(command, capture_output=True, text=True, cwd=cwd, env=env, timeout=timeout)
+    stored = _SHARED[0] / f"{key}.json"
+    with open(_SHARED[0] / f"{key}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not stored.exists():
+            proc = subprocess.run(command, capture_output=True, text=True, cwd=cwd, env=env, timeout=timeout)
+            stored.write_text(json.dumps([proc.returncode, proc.stdout, proc.stderr]), encoding="utf-8")
+        code, out, err = json.loads(stored.read_text(encoding="utf-8"))
+    return subprocess.CompletedProcess(command, code, out, err)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _shared_runs(tmp_path_factory):
+    """The folder of the shared runs, one for the session and all its workers."""
+    root = tmp_path_factory.getbasetemp()
+    folder = (root.parent if root.name.startswith("popen-gw") else root) / "shared-runs"
+    folder.mkdir(exist_ok=True)
+    _SHARED[:] = [folder]
+    yield
+    _SHARED.clear()
+
+
 @pytest.fixture
 def sehb():
     """Run ``python -m sehb_cli ARGS`` in a subprocess, as a user's shell would."""
 
     def run(*args: str, cwd: Path | None = None, timeout: float = 120) -> Run:
-        proc = subprocess.run(
-            [sys.executable, "-m", "sehb_cli", *map(str, args)],
-            capture_output=True,
-            text=True,
-            cwd=cwd,
-            timeout=timeout,
-        )
+        proc = run_sehb([str(a) for a in args], cwd=cwd, timeout=timeout)
         return Run(proc.returncode, proc.stdout, proc.stderr)
 
     return run

@@ -7,10 +7,9 @@ import os
 import re
 import shlex
 import subprocess
-import sys
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, run_sehb
 
 EXPENSIVE = ("tune", "design")
 
@@ -41,14 +40,7 @@ def piped(args: list[str], tmp_path, columns: str | None = None) -> subprocess.C
     env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
     if columns is not None:
         env["COLUMNS"] = columns
-    return subprocess.run(
-        [sys.executable, "-m", "sehb_cli", *args],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
+    return run_sehb(args, cwd=ROOT, env=env, timeout=1800)
 
 
 def test_the_first_commands_are_the_readme_s():

@@ -83,7 +83,6 @@ def _resolves(monkeypatch, *args: str) -> tuple[int, object]:
         ("stop", "--no-compare", "--speed", "30 km/h", "--json"),
         ("sweep", "--vary", "mu=values(0.3, 0.4)", "--t-end", "0.1 s", "--jobs", "1", "--json"),
         ("sweep", "--vary", "vehicle.mass=values(30 t, 40 t)", "--t-end", "0.1 s", "--jobs", "1", "--json"),
-        ("check-stability", "--json"),
     ],
     ids=lambda a: a[0] if len(a) < 5 or "mu" in a[2] else "sweep-mass",
 )
@@ -99,6 +98,7 @@ def test_a_command_resolves_the_spec_once(monkeypatch, args):
 @pytest.mark.parametrize(
     "args",
     [
+        ("check-stability", "--json"),
         ("check", "configs/metro-car.toml", "--json"),
         ("tune", "--json"),
         ("fit", "--data", "examples/fig10-events.toml", "--json"),
