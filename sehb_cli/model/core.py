@@ -418,45 +418,40 @@ def _cold_mu(p, pressure, sliding):
 
 
 @cached_njit
-def _brake(t, y, p, sliding, temperature, dydt, sig):
-    """Rates of the 15 brake states into ``dydt`` and the signals into ``sig``.
+def _pad_friction(p, xa, va, sliding, temperature):
+    """The pads on the disc: (F_N, mu, F_brake) at the actuator's position and velocity.
 
-    ``sliding`` is the pads' sliding speed [m/s] (the parameter's, or the vehicle's at a stop);
-    ``temperature`` the friction-surface temperature [K] that fades mu (the initial disc
-    temperature for a step response; fade is off unless fade_rate > 0).
-    """
-    xs, vs, pa, pb, ph, pl = y[X_S], y[V_S], y[P_A], y[P_B], y[P_HP], y[P_LP]
-    yv, yd, xa, va, p1, p2 = y[Y_V], y[Y_D], y[X_A], y[V_A], y[P_1], y[P_2]
-    zs, za = y[Z_S], y[Z_A]
-    e0, air, atm = p[BULK_MODULUS], p[AIR_CONTENT], p[ATMOSPHERIC_PRESSURE]
-    e_a = _modulus(pa, e0, air, atm)
-    e_b = _modulus(pb, e0, air, atm)
-    e_h = _modulus(ph, e0, air, atm)
-    e_l = _modulus(pl, e0, air, atm)
-    e_1 = _modulus(p1, e0, air, atm)
-    e_2 = _modulus(p2, e0, air, atm)
-
-    # contact and friction: F_N through the stiffness chain, F_brake = 2 mu F_N ([PTMC07] Sec. 3)
+    F_N through the stiffness chain, smoothed at contact, F_brake = 2 mu F_N ([PTMC07] Sec. 3);
+    mu the constant or [PTMC07] Eq. 14 to 16 at the pad pressure, faded at ``temperature``."""
     penetration, d_pen = _contact(xa - p[CLEARANCE], CONTACT_WIDTH)
     normal = max(p[TOTAL_STIFFNESS] * penetration + p[CONTACT_DAMPING] * va * d_pen, 0.0)
     mu = _cold_mu(p, normal / p[PAD_AREA], sliding)  # constant, or [PTMC07] Eq. 14 to 16
     mu *= _fade(temperature, p[FADE_ONSET], p[FADE_RATE], p[FADE_FLOOR])  # [friction] fade (thermal.py)
-    friction = 2.0 * mu * normal
-    drive = friction / p[GEAR_RATIO]  # [PTMC07] Eq. 2: F_Sup = F_brake / i_L
+    return normal, mu, 2.0 * mu * normal
 
-    # supporting cylinder: m a = F_brake / i_L - (p_A A_A - p_B A_B) - seal - springs - stops
+
+@cached_njit
+def _support_piston(p, xs, vs, zs, pa, pb, drive):
+    """The supporting piston: m a = F_brake / i_L - (p_A A_A - p_B A_B) - seal - springs - stops.
+
+    Returns (p_A A_A - p_B A_B, seal force, its bristles' rate, spring force, stop force, a)."""
     hydraulic_force = pa * p[AREA_A] - pb * p[AREA_B]
     z0 = p[SEAL_PRESLIDING]
-    zeta = p[SEAL_DAMPING_RATIO]
-    sigma1_s = 2.0 * zeta * np.sqrt(p[SUPPORT_BREAKAWAY] / z0 * p[SUPPORT_MASS])
+    sigma1_s = 2.0 * p[SEAL_DAMPING_RATIO] * np.sqrt(p[SUPPORT_BREAKAWAY] / z0 * p[SUPPORT_MASS])
     seal_s, dzs = _lugre(
         vs, zs, p[SUPPORT_BREAKAWAY], p[SUPPORT_COULOMB], p[SUPPORT_VISCOUS], STRIBECK_VELOCITY, z0, sigma1_s
     )
     spring_s = _spring(xs, p[SUPPORT_SPRING_PRELOAD], p[SUPPORT_SPRING_RATE], PRELOAD_SMOOTHING_LENGTH)
     stop_s = _stops(xs, vs, -p[STROKE_B], p[STROKE_A], END_STOP_STIFFNESS, END_STOP_DAMPING, CONTACT_WIDTH)
     acc_s = (drive - hydraulic_force - seal_s - spring_s - stop_s) / p[SUPPORT_MASS]
+    return hydraulic_force, seal_s, dzs, spring_s, stop_s, acc_s
 
-    # four check valves rectify the chambers into the HP line and from the LP line ([PTMC07] Sec. 2)
+
+@cached_njit
+def _support_chambers(p, xs, vs, pa, pb, ph, pl, e_a, e_b):
+    """The supporting cylinder's chambers, rectified by four check valves into the HP line and
+    from the LP line ([PTMC07] Sec. 2): returns (Q_A->HP, Q_B->HP, Q_LP->A, Q_LP->B, dp_A/dt,
+    dp_B/dt) at the effective moduli ``e_a``, ``e_b``."""
     cq, cc, co, tr = p[CHECK_CONDUCTANCE], p[CHECK_CRACKING], p[CHECK_OPENING], p[VALVE_TRANSITION]
     q_ah = _check_valve(pa - ph, cq, cc, co, tr)
     q_bh = _check_valve(pb - ph, cq, cc, co, tr)
@@ -466,8 +461,14 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
     v_b = max(p[VOLUME_B] + p[AREA_B] * xs, 1e-3 * p[VOLUME_B])
     dpa = e_a / v_a * (p[AREA_A] * vs - q_ah + q_la)  # dp/dt = E'(p) / V (sum Q - dV/dt), [NOTES] 4
     dpb = e_b / v_b * (-p[AREA_B] * vs - q_bh + q_lb)
+    return q_ah, q_bh, q_la, q_lb, dpa, dpb
 
-    # 4/3 valve, four metering edges Q = B y sqrt(dp) ([PTMC07] Eq. 3), with the edges' overlap
+
+@cached_njit
+def _valve(p, yv, ph, pl, p1, p2):
+    """The 4/3 valve's four metering edges Q = B y sqrt(dp) ([PTMC07] Eq. 3), with the edges'
+    overlap: returns (opening, Q_HP->bore, Q_ring->LP, Q_HP->ring, Q_bore->LP)."""
+    tr = p[VALVE_TRANSITION]
     opening = min(max(yv, -1.0), 1.0)
     u = p[VALVE_OVERLAP]
     pos = _edge(opening, u) * p[VALVE_CONDUCTANCE]
@@ -476,15 +477,21 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
     q_bt = _orifice(p2 - pl, pos, tr)  # ring -> LP
     q_pb = _orifice(ph - p2, neg, tr)  # HP -> ring
     q_at = _orifice(p1 - pl, neg, tr)  # piston face -> LP
+    return opening, q_pa, q_bt, q_pb, q_at
 
-    # brake actuator: m a = p1 A1 - p2 A2 + F_spring - F_N - seal - stops
+
+@cached_njit
+def _actuator(p, xa, va, za, p1, p2, e_1, e_2, q_in_bore, q_out_bore, q_in_ring, q_out_ring, normal):
+    """The brake actuator: m a = p1 A1 - p2 A2 + F_spring - F_N - seal - stops, and its chambers'
+    pressure rates. Returns (dp1/dt, dp2/dt, seal force, its bristles' rate, stop force, a)."""
     a1, a2 = p[ACT_AREA_BORE], p[ACT_AREA_RING]
     v_1 = max(p[ACT_VOLUME_BORE] + a1 * xa, 1e-3 * p[ACT_VOLUME_BORE])
     v_2 = max(p[ACT_VOLUME_RING] - a2 * xa, 1e-3 * p[ACT_VOLUME_RING])
-    dp1 = e_1 / v_1 * (q_pa - q_at - a1 * va)
-    dp2 = e_2 / v_2 * (q_pb - q_bt + a2 * va)
+    dp1 = e_1 / v_1 * (q_in_bore - q_out_bore - a1 * va)
+    dp2 = e_2 / v_2 * (q_in_ring - q_out_ring + a2 * va)
     spring_a = p[ACT_SPRING_FORCE] - p[ACT_SPRING_RATE] * xa
-    sigma1_a = 2.0 * zeta * np.sqrt(p[ACT_BREAKAWAY] / z0 * p[ACT_MASS])
+    z0 = p[SEAL_PRESLIDING]
+    sigma1_a = 2.0 * p[SEAL_DAMPING_RATIO] * np.sqrt(p[ACT_BREAKAWAY] / z0 * p[ACT_MASS])
     seal_a, dza = _lugre(
         va, za, p[ACT_BREAKAWAY], p[ACT_COULOMB], p[ACT_VISCOUS], STRIBECK_VELOCITY, z0, sigma1_a
     )
@@ -498,32 +505,46 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
         CONTACT_WIDTH,
     )
     acc_a = (p1 * a1 - p2 * a2 + spring_a - normal - seal_a - stop_a) / p[ACT_MASS]
+    return dp1, dp2, seal_a, dza, stop_a, acc_a
 
-    # lines with piston accumulators: C(p) dp/dt = sum Q, C = V_line / E'(p) + dV_acc/dp ([NOTES] 4)
+
+@cached_njit
+def _lines(p, ph, pl, e_h, e_l, q_hp, q_lp):
+    """The HP and LP lines with their piston accumulators: C(p) dp/dt = sum Q, C = V_line / E'(p)
+    + dV_acc/dp ([NOTES] 4), with the net inflows ``q_hp``, ``q_lp``. Returns (V_acc,HP, V_acc,LP,
+    dp_HP/dt, dp_LP/dt)."""
+    atm = p[ATMOSPHERIC_PRESSURE]
     vol_h, c_h = _accumulator(ph, p[HP_CAPACITY], p[HP_GAS_VOLUME], p[HP_PRECHARGE], p[GAS_EXPONENT], atm)
     vol_l, c_l = _accumulator(pl, p[LP_CAPACITY], p[LP_GAS_VOLUME], p[LP_PRECHARGE], p[GAS_EXPONENT], atm)
-    dph = (q_ah + q_bh - q_pa - q_pb) / (p[HP_LINE_VOLUME] / e_h + c_h)
-    dpl = (q_at + q_bt - q_la - q_lb) / (p[LP_LINE_VOLUME] / e_l + c_l)
+    dph = q_hp / (p[HP_LINE_VOLUME] / e_h + c_h)
+    dpl = q_lp / (p[LP_LINE_VOLUME] / e_l + c_l)
+    return vol_h, vol_l, dph, dpl
 
-    # P controller on the measured supporting force ([PTMC07] Eq. 17 with G_R = K_R), spool as a
-    # second-order system with the command saturated at the full opening. With a schedule the gain
-    # is K mu_ref / mu_hat: the loop gain grows with mu (G = 2 mu A_BA / i_L, [PTMC07] Fig. 2), so
-    # this holds it. mu_hat is estimated from the measured pressures alone (Eq. 1, 2: F_Sup i_L =
-    # 2 mu F_N, with F_N from the actuator pressures and the spring force at contact), clipped to the
-    # schedule's range and filtered (first order); before contact (estimated F_N below 5 % of the
-    # reference's) the filter holds its value.
+
+@cached_njit
+def _controller(p, mu_filtered, hydraulic_force, p1, p2, yv, yd):
+    """The P controller on the measured supporting force and the spool it drives.
+
+    [PTMC07] Eq. 17 with G_R = K_R, the spool as a second-order system with the command saturated
+    at the full opening. With a schedule the gain is K mu_ref / mu_hat: the loop gain grows with
+    mu (G = 2 mu A_BA / i_L, [PTMC07] Fig. 2), so this holds it. mu_hat is estimated from the
+    measured pressures alone (Eq. 1, 2: F_Sup i_L = 2 mu F_N, with F_N from the actuator pressures
+    and the spring force at contact), clipped to the schedule's range and filtered (first order);
+    before contact (estimated F_N below 5 % of the reference's) the filter holds its value.
+    Returns (gain, mu_hat, its filter's rate, command, spool acceleration)."""
+    a1, a2 = p[ACT_AREA_BORE], p[ACT_AREA_RING]
     gain = p[GAIN]
     dmu = 0.0
     mu_hat = np.nan
     if p[SCHEDULE_MU_REF] > 0.0:
-        mu_f = min(max(y[MU_F], p[SCHEDULE_MU_MIN]), p[SCHEDULE_MU_MAX])
+        mu_f = min(max(mu_filtered, p[SCHEDULE_MU_MIN]), p[SCHEDULE_MU_MAX])
         normal_est = p1 * a1 - p2 * a2 + p[ACT_SPRING_FORCE] - p[ACT_SPRING_RATE] * p[CLEARANCE]
         if normal_est > 0.05 * p[REFERENCE] * p[GEAR_RATIO] / (2.0 * p[SCHEDULE_MU_REF]):
             mu_hat = min(
                 max(hydraulic_force * p[GEAR_RATIO] / (2.0 * normal_est), p[SCHEDULE_MU_MIN]),
                 p[SCHEDULE_MU_MAX],
             )
-            dmu = (mu_hat - y[MU_F]) / p[SCHEDULE_FILTER]
+            dmu = (mu_hat - mu_filtered) / p[SCHEDULE_FILTER]
         gain = p[GAIN] * p[SCHEDULE_MU_REF] / mu_f
         mu_hat = mu_f
     if np.isnan(p[OPEN_LOOP_OPENING]):
@@ -531,6 +552,39 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
     else:
         command = p[OPEN_LOOP_OPENING]
     spool_acc = p[VALVE_OMEGA] ** 2 * (command - yv) - 2.0 * p[VALVE_DAMPING] * p[VALVE_OMEGA] * yd
+    return gain, mu_hat, dmu, command, spool_acc
+
+
+@cached_njit
+def _brake(t, y, p, sliding, temperature, dydt, sig):
+    """Rates of the 15 brake states into ``dydt`` and the signals into ``sig``.
+
+    ``sliding`` is the pads' sliding speed [m/s] (the parameter's, or the vehicle's at a stop);
+    ``temperature`` the friction-surface temperature [K] that fades mu (the initial disc
+    temperature for a step response; fade is off unless fade_rate > 0). The chain of
+    :mod:`sehb_cli.model.brake`, one part per function above.
+    """
+    xs, vs, pa, pb, ph, pl = y[X_S], y[V_S], y[P_A], y[P_B], y[P_HP], y[P_LP]
+    yv, yd, xa, va, p1, p2 = y[Y_V], y[Y_D], y[X_A], y[V_A], y[P_1], y[P_2]
+    zs, za = y[Z_S], y[Z_A]
+    e0, air, atm = p[BULK_MODULUS], p[AIR_CONTENT], p[ATMOSPHERIC_PRESSURE]
+    e_a = _modulus(pa, e0, air, atm)
+    e_b = _modulus(pb, e0, air, atm)
+    e_h = _modulus(ph, e0, air, atm)
+    e_l = _modulus(pl, e0, air, atm)
+    e_1 = _modulus(p1, e0, air, atm)
+    e_2 = _modulus(p2, e0, air, atm)
+
+    normal, mu, friction = _pad_friction(p, xa, va, sliding, temperature)
+    drive = friction / p[GEAR_RATIO]  # [PTMC07] Eq. 2: F_Sup = F_brake / i_L
+    hydraulic_force, seal_s, dzs, spring_s, stop_s, acc_s = _support_piston(p, xs, vs, zs, pa, pb, drive)
+    q_ah, q_bh, q_la, q_lb, dpa, dpb = _support_chambers(p, xs, vs, pa, pb, ph, pl, e_a, e_b)
+    opening, q_pa, q_bt, q_pb, q_at = _valve(p, yv, ph, pl, p1, p2)
+    dp1, dp2, seal_a, dza, stop_a, acc_a = _actuator(
+        p, xa, va, za, p1, p2, e_1, e_2, q_pa, q_at, q_pb, q_bt, normal
+    )
+    vol_h, vol_l, dph, dpl = _lines(p, ph, pl, e_h, e_l, q_ah + q_bh - q_pa - q_pb, q_at + q_bt - q_la - q_lb)
+    gain, mu_hat, dmu, command, spool_acc = _controller(p, y[MU_F], hydraulic_force, p1, p2, yv, yd)
 
     dydt[X_S] = vs
     dydt[V_S] = acc_s

@@ -259,6 +259,188 @@ def _first_step_of(f, t0, t1, y0, p, atol, rtol):
     return _starting_step(f, t0, t1, y0, p, fy, atol, rtol, np.empty(n), np.empty(n), np.empty(n))
 
 
+@cached_njit
+def _start_output(grid, out, event_times, t0, y):
+    """NaN into the output and the event times; the states at t0 onto the grid points at t0.
+    Returns the index of the first grid point after t0."""
+    n = y.shape[0]
+    for i in range(out.shape[0]):
+        for j in range(n):
+            out[i, j] = np.nan
+    for i in range(event_times.shape[0]):
+        event_times[i] = np.nan
+    next_out = 0
+    while next_out < grid.shape[0] and grid[next_out] < t0:
+        next_out += 1
+    while next_out < grid.shape[0] and grid[next_out] == t0:
+        out[next_out, :] = y
+        next_out += 1
+    return next_out
+
+
+@cached_njit
+def _derivatives(f, t, y, p, fy, jac, ft, atol, colour, n_colours, sparsity, work_y, work_f, autonomous):
+    """The Jacobian at (t, y) and, unless ``autonomous``, df/dt by a forward difference in t, both
+    for the steps from t; returns the calls of f made."""
+    _jacobian(f, t, y, p, fy, jac, atol, colour, n_colours, sparsity, work_y, work_f)
+    calls = n_colours
+    if not autonomous:
+        dt = control.time_step(t)
+        _call(f, t + dt, y, p, work_f)
+        calls += 1
+        for i in range(y.shape[0]):
+            ft[i] = (work_f[i] - fy[i]) / dt
+    return calls
+
+
+@cached_njit
+def _attempt(f, t, y, p, h, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rtol, autonomous):
+    """One step attempt of length h from (t, y): the six stages into ``k`` ([HW96] IV.7, (7.4)
+    with the W = I / (h gamma) - J of RODAS4) and the solution into ``y_new``.
+
+    Returns (error norm, calls of f): the norm -1 where I / (h gamma) - J is singular, inf where a
+    stage is not finite."""
+    n = y.shape[0]
+    for i in range(n):
+        for j in range(n):
+            e[i, j] = -jac[i, j]
+        e[i, i] += 1.0 / (h * _GAMMA)
+    if not lu_factor(e, piv):
+        return -1.0, 0
+    calls = 0
+    for s in range(6):
+        if s == 0:
+            for i in range(n):
+                fi[i] = fy[i]
+        else:
+            for i in range(n):
+                acc = y[i]
+                for j in range(s):
+                    acc += _A[s, j] * k[j, i]
+                yi[i] = acc
+            _call(f, t + _CC[s] * h, yi, p, fi)
+            calls += 1
+        for i in range(n):
+            acc = fi[i]
+            for j in range(s):
+                acc += _C[s, j] / h * k[j, i]
+            if not autonomous:
+                acc += h * _D[s] * ft[i]
+            rhs[i] = acc
+        lu_solve(e, piv, rhs)
+        finite = True
+        for i in range(n):
+            if not math.isfinite(rhs[i]):
+                finite = False
+            k[s, i] = rhs[i]
+        if not finite:
+            return np.inf, calls
+    for i in range(n):
+        acc = y[i]
+        for j in range(6):
+            acc += _M[j] * k[j, i]
+        y_new[i] = acc
+    return _norm(k[5], y, y_new, atol, rtol), calls
+
+
+@cached_njit
+def _dense_coefficients(k, h1, h2):
+    """H1, H2 of the dense output from the stages ([HW96], rodas.f)."""
+    for i in range(h1.shape[0]):
+        a1 = 0.0
+        a2 = 0.0
+        for j in range(6):
+            a1 += _H[0, j] * k[j, i]
+            a2 += _H[1, j] * k[j, i]
+        h1[i] = a1
+        h2[i] = a2
+
+
+@cached_njit
+def _step_events(g, p, t, t_new, y, y_new, h1, h2, directions, terminal, g_values, work, event_times):
+    """The events over the accepted step [t, t_new]: the first time of each that changes sign in
+    its direction, located on the dense output, into ``event_times``; returns the earliest
+    terminal one (inf if none). ``g_values`` rows: the values at t (replaced by those at t_new),
+    at t_new, and a work row."""
+    g_old, g_new, g_work = g_values[0], g_values[1], g_values[2]
+    t_stop = np.inf
+    _events_at(g, t_new, y_new, p, g_new)
+    for i in range(directions.shape[0]):
+        if control.crossed(g_old[i], g_new[i], directions[i]) and math.isnan(event_times[i]):
+            root = _locate(g, i, p, t, t_new, g_old[i], g_new[i], y, y_new, h1, h2, work, g_work)
+            event_times[i] = root
+            if terminal[i] and root < t_stop:
+                t_stop = root
+        g_old[i] = g_new[i]
+    return t_stop
+
+
+@cached_njit
+def _fill(grid, next_out, t, h, t_fill, y, y_new, h1, h2, out):
+    """The dense output of the step from t of length h onto the grid points up to ``t_fill``;
+    returns the index of the next grid point."""
+    while next_out < grid.shape[0] and grid[next_out] <= t_fill * (1.0 + 1e-15):
+        _dense((grid[next_out] - t) / h, y, y_new, h1, h2, out[next_out])
+        next_out += 1
+    return next_out
+
+
+@cached_njit
+def _start(f, g, t, t1, y, p, fy, g_old, first_step, max_step, atol, rtol, work_y, work_f, rhs):
+    """f and the events at the start, and the first step: ``first_step``, or [HNW93]'s where it
+    is 0 or less. Returns (status, step, calls of f): status -3 where f is not finite there."""
+    _call(f, t, y, p, fy)
+    calls = 1
+    _events_at(g, t, y, p, g_old)
+    status = 0
+    for i in range(y.shape[0]):
+        if not math.isfinite(fy[i]):
+            status = -3
+    if first_step > 0.0:
+        h = first_step
+    else:
+        h = _starting_step(f, t, t1, y, p, fy, atol, rtol, work_y, work_f, rhs)
+        calls += 1
+    return status, min(h, max_step, t1 - t), calls
+
+
+@cached_njit
+def _accepted(
+    f, t, t1, y, p, h, max_step, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rtol, autonomous
+):
+    """Attempts from (t, y), the step shrunk after each rejection, until one is accepted.
+
+    Returns (status, step, error norm, rejections, calls of f): status -1 where the step size
+    underflows. A singular I / (h gamma) - J halves the step."""
+    rejections = 0
+    calls = 0
+    while True:
+        h = min(h, max_step, t1 - t)
+        if control.too_small(h, t):
+            return -1, h, np.inf, rejections, calls
+        norm, c = _attempt(f, t, y, p, h, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rtol, autonomous)
+        calls += c
+        rejections += 1
+        if norm == -1.0:
+            h *= 0.5
+        elif math.isfinite(norm) and norm <= 1.0:
+            return 0, h, norm, rejections - 1, calls
+        else:
+            h *= control.rejected_factor(norm, _SAFETY, _MIN_FACTOR, _Q)
+
+
+@cached_njit
+def _advance(y, y_new, fy, fi):
+    """The accepted step's end as the new state, its f as the new f; -3 where that is not finite."""
+    status = 0
+    for i in range(y.shape[0]):
+        y[i] = y_new[i]
+        fy[i] = fi[i]
+        if not math.isfinite(fy[i]):
+            status = -3
+    return status
+
+
 @cached_njit(nogil=True)
 def integrate(
     f,
@@ -308,136 +490,43 @@ def integrate(
     h2 = np.empty(n)
     work_y = np.empty(n)
     work_f = np.empty(n)
-    g_old = np.empty(n_ev)
-    g_new = np.empty(n_ev)
-    g_work = np.empty(n_ev)
-    for i in range(out.shape[0]):
-        for j in range(n):
-            out[i, j] = np.nan
-    for i in range(n_ev):
-        event_times[i] = np.nan
+    g_values = np.empty((3, n_ev))  # the events at t, at the step's end, work
+    next_out = _start_output(grid, out, event_times, t0, y)
     nsteps = 0
     nrej = 0
-    nfev = 0
     njev = 0
     t = t0
-    next_out = 0
-    while next_out < grid.shape[0] and grid[next_out] < t0:
-        next_out += 1
-    while next_out < grid.shape[0] and grid[next_out] == t0:
-        out[next_out, :] = y
-        next_out += 1
-    _call(f, t, y, p, fy)
-    nfev += 1
-    _events_at(g, t, y, p, g_old)
-    status = 0
-    for i in range(n):
-        if not math.isfinite(fy[i]):
-            status = -3
-    if first_step > 0.0:
-        h = first_step
-    else:
-        h = _starting_step(f, t, t1, y, p, fy, atol, rtol, work_y, work_f, rhs)
-        nfev += 1
-    h = min(h, max_step, t1 - t)
+    status, h, nfev = _start(
+        f, g, t, t1, y, p, fy, g_values[0], first_step, max_step, atol, rtol, work_y, work_f, rhs
+    )
     err_old = -1.0
     h_old = -1.0
     while status == 0 and t < t1:
         if nsteps + nrej >= max_steps:
             status = -2
             break
-        _jacobian(f, t, y, p, fy, jac, atol, colour, n_colours, sparsity, work_y, work_f)
+        nfev += _derivatives(
+            f, t, y, p, fy, jac, ft, atol, colour, n_colours, sparsity, work_y, work_f, autonomous
+        )
         njev += 1
-        nfev += n_colours
-        if not autonomous:
-            dt = control.time_step(t)
-            _call(f, t + dt, y, p, work_f)
-            nfev += 1
-            for i in range(n):
-                ft[i] = (work_f[i] - fy[i]) / dt
-        rejected = False
-        while True:
-            h = min(h, max_step, t1 - t)
-            if control.too_small(h, t):
-                status = -1
-                break
-            for i in range(n):
-                for j in range(n):
-                    e[i, j] = -jac[i, j]
-                e[i, i] += 1.0 / (h * _GAMMA)
-            if not lu_factor(e, piv):
-                nrej += 1
-                h *= 0.5
-                rejected = True
-                continue
-            finite = True
-            for s in range(6):
-                if s == 0:
-                    for i in range(n):
-                        fi[i] = fy[i]
-                else:
-                    for i in range(n):
-                        acc = y[i]
-                        for j in range(s):
-                            acc += _A[s, j] * k[j, i]
-                        yi[i] = acc
-                    _call(f, t + _CC[s] * h, yi, p, fi)
-                    nfev += 1
-                for i in range(n):
-                    acc = fi[i]
-                    for j in range(s):
-                        acc += _C[s, j] / h * k[j, i]
-                    if not autonomous:
-                        acc += h * _D[s] * ft[i]
-                    rhs[i] = acc
-                lu_solve(e, piv, rhs)
-                for i in range(n):
-                    if not math.isfinite(rhs[i]):
-                        finite = False
-                    k[s, i] = rhs[i]
-                if not finite:
-                    break
-            norm = np.inf
-            if finite:
-                for i in range(n):
-                    acc = y[i]
-                    for j in range(6):
-                        acc += _M[j] * k[j, i]
-                    y_new[i] = acc
-                norm = _norm(k[5], y, y_new, atol, rtol)
-            if math.isfinite(norm) and norm <= 1.0:
-                break
-            nrej += 1
-            rejected = True
-            h *= control.rejected_factor(norm, _SAFETY, _MIN_FACTOR, _Q)
+        status, h, norm, rejections, calls = _accepted(
+            f, t, t1, y, p, h, max_step, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rtol, autonomous
+        )
+        nrej += rejections
+        nfev += calls
         if status != 0:
             break
         # accepted: dense output onto the grid, events, step-size control
         t_new = control.step_end(t, h, t1)
-        for i in range(n):
-            a1 = 0.0
-            a2 = 0.0
-            for j in range(6):
-                a1 += _H[0, j] * k[j, i]
-                a2 += _H[1, j] * k[j, i]
-            h1[i] = a1
-            h2[i] = a2
+        _dense_coefficients(k, h1, h2)
         _call(f, t_new, y_new, p, fi)
         nfev += 1
         t_stop = np.inf
         if n_ev > 0:
-            _events_at(g, t_new, y_new, p, g_new)
-            for i in range(n_ev):
-                if control.crossed(g_old[i], g_new[i], directions[i]) and math.isnan(event_times[i]):
-                    root = _locate(g, i, p, t, t_new, g_old[i], g_new[i], y, y_new, h1, h2, work_y, g_work)
-                    event_times[i] = root
-                    if terminal[i] and root < t_stop:
-                        t_stop = root
-                g_old[i] = g_new[i]
-        t_fill = min(t_new, t_stop)
-        while next_out < grid.shape[0] and grid[next_out] <= t_fill * (1.0 + 1e-15):
-            _dense((grid[next_out] - t) / h, y, y_new, h1, h2, out[next_out])
-            next_out += 1
+            t_stop = _step_events(
+                g, p, t, t_new, y, y_new, h1, h2, directions, terminal, g_values, work_y, event_times
+            )
+        next_out = _fill(grid, next_out, t, h, min(t_new, t_stop), y, y_new, h1, h2, out)
         nsteps += 1
         if t_stop < np.inf:
             _dense((t_stop - t) / h, y, y_new, h1, h2, work_y)
@@ -447,18 +536,13 @@ def integrate(
             status = 1
             break
         factor, err_old = control.accepted_factor(
-            norm, h, h_old, err_old, rejected, _SAFETY, _MIN_FACTOR, _MAX_FACTOR, _Q
+            norm, h, h_old, err_old, rejections > 0, _SAFETY, _MIN_FACTOR, _MAX_FACTOR, _Q
         )
         h_old = h
         t = t_new
-        for i in range(n):
-            y[i] = y_new[i]
-            fy[i] = fi[i]
-            if not math.isfinite(fy[i]):
-                status = -3
+        status = _advance(y, y_new, fy, fi)
         h = h * factor
-    for i in range(n):
-        y_end[i] = y[i]
+    y_end[:] = y
     stats[0] = nsteps
     stats[1] = nrej
     stats[2] = nfev
