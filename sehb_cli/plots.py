@@ -47,7 +47,7 @@ def step_response_figure(response: Any, path: Path, *, force: bool = False, titl
     refuse_overwrite(path, force)
     plt = _pyplot()
     t = response.t * 1e3
-    s, y = response.signals, response.states
+    s, columns = response.signals, response.table()
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     axes[0].plot(t, s["support_force"] / 1e3, label="supporting force (measured)")
     axes[0].plot(t, s["support_force_total"] / 1e3, "--", label="friction force / i_L")
@@ -59,9 +59,7 @@ def step_response_figure(response: Any, path: Path, *, force: bool = False, titl
         ("p_bore", "actuator piston face"),
         ("p_ring", "actuator ring"),
     ):
-        from sehb_cli.model.brake import INDEX
-
-        axes[1].plot(t, y[:, INDEX[name]] / 1e5, label=label)
+        axes[1].plot(t, columns[name] / 1e5, label=label)
     axes[1].set_ylabel("pressure [bar]")
     axes[2].plot(t, s["opening"], label="valve opening y / y_max")
     axes[2].plot(t, s["mu"], label="friction coefficient")

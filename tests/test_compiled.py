@@ -453,21 +453,36 @@ def test_one_parameter_table():
     from pathlib import Path
 
     from sehb_cli.model import core
-    from sehb_cli.model.parameters import BrakeParameters
+    from sehb_cli.model.parameters import NOT_PACKED, BrakeParameters
 
+    # the declaration: one line ``CONSTANT = _parameter("name")`` per entry, in order
     tree = ast.parse(Path(core.__file__).read_text(encoding="utf-8"))
-    (constants,) = [
-        [e.id for e in node.targets[0].elts]
+    declared = [
+        (node.targets[0].id, node.value.args[0].value)
         for node in tree.body
         if isinstance(node, ast.Assign)
-        and isinstance(node.targets[0], ast.Tuple)
-        and ast.unparse(node.value) == "range(N_PARAMS)"
+        and isinstance(node.value, ast.Call)
+        and ast.unparse(node.value.func) == "_parameter"
+        and len(node.value.args) == 1
     ]
+    constants = [c for c, _ in declared]
+    assert [n for _, n in declared] == list(core.P_NAMES)
     assert len(constants) == core.N_PARAMS == len(set(core.P_NAMES))
     for i, (constant, name) in enumerate(zip(constants, core.P_NAMES, strict=True)):
         assert constant.lower() in (name, name.replace("actuator_", "act_", 1)), (i, constant, name)
         assert getattr(core, constant) == i
+    duty = [  # a duty phase's, appended to the brake's
+        (node.targets[0].id, node.value.args[0].value)
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and isinstance(node.value, ast.Call)
+        and ast.unparse(node.value.func) == "_parameter"
+        and len(node.value.args) == 3
+    ]
+    assert [n for _, n in duty] == list(core.DUTY_NAMES)
+    assert [getattr(core, c) for c, _ in duty] == list(range(core.N_PARAMS, core.N_DUTY_PARAMS))
     # disc_cells sets how many states a stop has (a structure, not a packed value)
-    fields = {f.name for f in dataclasses.fields(BrakeParameters)} - {"friction_model", "batch", "disc_cells"}
+    assert set(NOT_PACKED) == {"friction_model", "batch", "disc_cells"}
+    fields = {f.name for f in dataclasses.fields(BrakeParameters)} - set(NOT_PACKED)
     friction = {n for n in core.P_NAMES if n.startswith("fm_")}
     assert set(core.P_NAMES) - friction == fields

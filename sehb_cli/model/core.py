@@ -123,218 +123,141 @@ T_SURFACE = DISC
 """The disc's first temperature state: the conduction grid's surface cell (the two-node model's
 surface node), the temperature that fades mu."""
 
-P_NAMES = (
-    # supporting cylinder and calliper
-    "gear_ratio",
-    "area_a",
-    "area_b",
-    "volume_a",
-    "volume_b",
-    "stroke_a",
-    "stroke_b",
-    "support_mass",
-    "support_breakaway",
-    "support_coulomb",
-    "support_viscous",
-    "support_spring_preload",
-    "support_spring_rate",
-    # actuator and contact
-    "actuator_area_bore",
-    "actuator_area_ring",
-    "actuator_volume_bore",
-    "actuator_volume_ring",
-    "actuator_travel_back",
-    "actuator_travel_forward",
-    "actuator_mass",
-    "actuator_breakaway",
-    "actuator_coulomb",
-    "actuator_viscous",
-    "actuator_spring_force",
-    "actuator_spring_rate",
-    "clearance",
-    "total_stiffness",
-    "contact_damping",
-    "pad_area",
-    "sliding_speed",
-    # valve and check valves
-    "valve_conductance",
-    "valve_transition",
-    "valve_omega",
-    "valve_damping",
-    "valve_overlap",
-    "check_conductance",
-    "check_cracking",
-    "check_opening",
-    # accumulators and lines
-    "hp_capacity",
-    "hp_gas_volume",
-    "hp_precharge",
-    "hp_line_volume",
-    "lp_capacity",
-    "lp_gas_volume",
-    "lp_precharge",
-    "lp_line_volume",
-    "gas_exponent",
-    "hp_initial",
-    "lp_initial",
-    # fluid
-    "bulk_modulus",
-    "air_content",
-    "atmospheric_pressure",
-    # seal friction (LuGre): presliding displacement, damping ratio of the bristles
-    "seal_presliding",
-    "seal_damping_ratio",
-    # friction coefficient: constant (NaN: the state-dependent model with these coefficients)
-    "mu",
-    "fm_c_a",
-    "fm_c_b",
-    "fm_e_b",
-    "fm_p0",
-    "fm_v0",
-    "fm_p_min",
-    "fm_p_max",
-    "fm_mu_zero",
-    "fm_v_clamp",
-    # controller: u = K (F_ref - F_measured); open loop when open_loop_opening is not NaN
-    "gain",
-    "reference",
-    "open_loop_opening",
-    # the controller's gain schedule on the estimated mu (mu_ref 0: a fixed gain), the estimate's
-    # limits and its first-order filter time constant
-    "schedule_mu_ref",
-    "schedule_mu_min",
-    "schedule_mu_max",
-    "schedule_filter",
-    # vehicle (a stop): mass share, rotary inertia factor, down-gradient, wheel diameter, friction radius
-    "mass_per_disc",
-    "rotary_inertia_factor",
-    "slope",
-    "wheel_diameter",
-    "friction_radius",
-    # disc thermal model (sehb_cli.physics.thermal) and friction fade mu(T) = mu f(T_surface)
-    "disc_mass",
-    "disc_specific_heat",
-    "disc_conductivity",
-    "disc_density",
-    "disc_model",
-    "disc_material",
-    "surface_depth",
-    "ring_area",
-    "convection_area",
-    "convection_still",
-    "convection_reference",
-    "convection_reference_speed",
-    "convection_exponent",
-    "emissivity",
-    "radiation_area",
-    "ambient_temperature",
-    "initial_temperature",
-    "heat_partition",
-    "fade_onset",
-    "fade_rate",
-    "fade_floor",
-)
-"""Layout of the parameter vector."""
+_DECLARED: list[str] = []
+
+
+def _parameter(name: str, table: list[str] = _DECLARED, offset: int = 0) -> int:
+    """Declare the next entry of a parameter vector (the brake's, or what a duty phase appends at
+    ``offset``): returns its index, which the compiled functions read as a global (numba takes a
+    global int as a compile-time constant)."""
+    table.append(name)
+    return offset + len(table) - 1
+
+
+# The parameter vector, declared once: each line its index constant and its name, in order
+# (:func:`sehb_cli.model.parameters.pack` fills it from the BrakeParameters fields of these names).
+# supporting cylinder and calliper
+GEAR_RATIO = _parameter("gear_ratio")
+AREA_A = _parameter("area_a")
+AREA_B = _parameter("area_b")
+VOLUME_A = _parameter("volume_a")
+VOLUME_B = _parameter("volume_b")
+STROKE_A = _parameter("stroke_a")
+STROKE_B = _parameter("stroke_b")
+SUPPORT_MASS = _parameter("support_mass")
+SUPPORT_BREAKAWAY = _parameter("support_breakaway")
+SUPPORT_COULOMB = _parameter("support_coulomb")
+SUPPORT_VISCOUS = _parameter("support_viscous")
+SUPPORT_SPRING_PRELOAD = _parameter("support_spring_preload")
+SUPPORT_SPRING_RATE = _parameter("support_spring_rate")
+
+# actuator and contact
+ACT_AREA_BORE = _parameter("actuator_area_bore")
+ACT_AREA_RING = _parameter("actuator_area_ring")
+ACT_VOLUME_BORE = _parameter("actuator_volume_bore")
+ACT_VOLUME_RING = _parameter("actuator_volume_ring")
+ACT_TRAVEL_BACK = _parameter("actuator_travel_back")
+ACT_TRAVEL_FORWARD = _parameter("actuator_travel_forward")
+ACT_MASS = _parameter("actuator_mass")
+ACT_BREAKAWAY = _parameter("actuator_breakaway")
+ACT_COULOMB = _parameter("actuator_coulomb")
+ACT_VISCOUS = _parameter("actuator_viscous")
+ACT_SPRING_FORCE = _parameter("actuator_spring_force")
+ACT_SPRING_RATE = _parameter("actuator_spring_rate")
+CLEARANCE = _parameter("clearance")
+TOTAL_STIFFNESS = _parameter("total_stiffness")
+CONTACT_DAMPING = _parameter("contact_damping")
+PAD_AREA = _parameter("pad_area")
+SLIDING_SPEED = _parameter("sliding_speed")
+
+# valve and check valves
+VALVE_CONDUCTANCE = _parameter("valve_conductance")
+VALVE_TRANSITION = _parameter("valve_transition")
+VALVE_OMEGA = _parameter("valve_omega")
+VALVE_DAMPING = _parameter("valve_damping")
+VALVE_OVERLAP = _parameter("valve_overlap")
+CHECK_CONDUCTANCE = _parameter("check_conductance")
+CHECK_CRACKING = _parameter("check_cracking")
+CHECK_OPENING = _parameter("check_opening")
+
+# accumulators and lines
+HP_CAPACITY = _parameter("hp_capacity")
+HP_GAS_VOLUME = _parameter("hp_gas_volume")
+HP_PRECHARGE = _parameter("hp_precharge")
+HP_LINE_VOLUME = _parameter("hp_line_volume")
+LP_CAPACITY = _parameter("lp_capacity")
+LP_GAS_VOLUME = _parameter("lp_gas_volume")
+LP_PRECHARGE = _parameter("lp_precharge")
+LP_LINE_VOLUME = _parameter("lp_line_volume")
+GAS_EXPONENT = _parameter("gas_exponent")
+HP_INITIAL = _parameter("hp_initial")
+LP_INITIAL = _parameter("lp_initial")
+
+# fluid
+BULK_MODULUS = _parameter("bulk_modulus")
+AIR_CONTENT = _parameter("air_content")
+ATMOSPHERIC_PRESSURE = _parameter("atmospheric_pressure")
+
+# seal friction (LuGre): presliding displacement, damping ratio of the bristles
+SEAL_PRESLIDING = _parameter("seal_presliding")
+SEAL_DAMPING_RATIO = _parameter("seal_damping_ratio")
+
+# friction coefficient: constant (NaN: the state-dependent model with these coefficients)
+MU = _parameter("mu")
+FM_C_A = _parameter("fm_c_a")
+FM_C_B = _parameter("fm_c_b")
+FM_E_B = _parameter("fm_e_b")
+FM_P0 = _parameter("fm_p0")
+FM_V0 = _parameter("fm_v0")
+FM_P_MIN = _parameter("fm_p_min")
+FM_P_MAX = _parameter("fm_p_max")
+FM_MU_ZERO = _parameter("fm_mu_zero")
+FM_V_CLAMP = _parameter("fm_v_clamp")
+
+# controller: u = K (F_ref - F_measured); open loop when open_loop_opening is not NaN
+GAIN = _parameter("gain")
+REFERENCE = _parameter("reference")
+OPEN_LOOP_OPENING = _parameter("open_loop_opening")
+
+# the controller's gain schedule on the estimated mu (mu_ref 0: a fixed gain), the estimate's
+# limits and its first-order filter time constant
+SCHEDULE_MU_REF = _parameter("schedule_mu_ref")
+SCHEDULE_MU_MIN = _parameter("schedule_mu_min")
+SCHEDULE_MU_MAX = _parameter("schedule_mu_max")
+SCHEDULE_FILTER = _parameter("schedule_filter")
+
+# vehicle (a stop): mass share, rotary inertia factor, down-gradient, wheel diameter, friction radius
+MASS_PER_DISC = _parameter("mass_per_disc")
+ROTARY_INERTIA_FACTOR = _parameter("rotary_inertia_factor")
+SLOPE = _parameter("slope")
+WHEEL_DIAMETER = _parameter("wheel_diameter")
+FRICTION_RADIUS = _parameter("friction_radius")
+
+# disc thermal model (sehb_cli.physics.thermal) and friction fade mu(T) = mu f(T_surface)
+DISC_MASS = _parameter("disc_mass")
+DISC_SPECIFIC_HEAT = _parameter("disc_specific_heat")
+DISC_CONDUCTIVITY = _parameter("disc_conductivity")
+DISC_DENSITY = _parameter("disc_density")
+DISC_MODEL = _parameter("disc_model")
+DISC_MATERIAL = _parameter("disc_material")
+SURFACE_DEPTH = _parameter("surface_depth")
+RING_AREA = _parameter("ring_area")
+CONVECTION_AREA = _parameter("convection_area")
+CONVECTION_STILL = _parameter("convection_still")
+CONVECTION_REFERENCE = _parameter("convection_reference")
+CONVECTION_REFERENCE_SPEED = _parameter("convection_reference_speed")
+CONVECTION_EXPONENT = _parameter("convection_exponent")
+EMISSIVITY = _parameter("emissivity")
+RADIATION_AREA = _parameter("radiation_area")
+AMBIENT_TEMPERATURE = _parameter("ambient_temperature")
+INITIAL_TEMPERATURE = _parameter("initial_temperature")
+HEAT_PARTITION = _parameter("heat_partition")
+FADE_ONSET = _parameter("fade_onset")
+FADE_RATE = _parameter("fade_rate")
+FADE_FLOOR = _parameter("fade_floor")
+P_NAMES = tuple(_DECLARED)
+"""Layout of the parameter vector: the names declared above, in order."""
 N_PARAMS = len(P_NAMES)
-(
-    GEAR_RATIO,
-    AREA_A,
-    AREA_B,
-    VOLUME_A,
-    VOLUME_B,
-    STROKE_A,
-    STROKE_B,
-    SUPPORT_MASS,
-    SUPPORT_BREAKAWAY,
-    SUPPORT_COULOMB,
-    SUPPORT_VISCOUS,
-    SUPPORT_SPRING_PRELOAD,
-    SUPPORT_SPRING_RATE,
-    ACT_AREA_BORE,
-    ACT_AREA_RING,
-    ACT_VOLUME_BORE,
-    ACT_VOLUME_RING,
-    ACT_TRAVEL_BACK,
-    ACT_TRAVEL_FORWARD,
-    ACT_MASS,
-    ACT_BREAKAWAY,
-    ACT_COULOMB,
-    ACT_VISCOUS,
-    ACT_SPRING_FORCE,
-    ACT_SPRING_RATE,
-    CLEARANCE,
-    TOTAL_STIFFNESS,
-    CONTACT_DAMPING,
-    PAD_AREA,
-    SLIDING_SPEED,
-    VALVE_CONDUCTANCE,
-    VALVE_TRANSITION,
-    VALVE_OMEGA,
-    VALVE_DAMPING,
-    VALVE_OVERLAP,
-    CHECK_CONDUCTANCE,
-    CHECK_CRACKING,
-    CHECK_OPENING,
-    HP_CAPACITY,
-    HP_GAS_VOLUME,
-    HP_PRECHARGE,
-    HP_LINE_VOLUME,
-    LP_CAPACITY,
-    LP_GAS_VOLUME,
-    LP_PRECHARGE,
-    LP_LINE_VOLUME,
-    GAS_EXPONENT,
-    HP_INITIAL,
-    LP_INITIAL,
-    BULK_MODULUS,
-    AIR_CONTENT,
-    ATMOSPHERIC_PRESSURE,
-    SEAL_PRESLIDING,
-    SEAL_DAMPING_RATIO,
-    MU,
-    FM_C_A,
-    FM_C_B,
-    FM_E_B,
-    FM_P0,
-    FM_V0,
-    FM_P_MIN,
-    FM_P_MAX,
-    FM_MU_ZERO,
-    FM_V_CLAMP,
-    GAIN,
-    REFERENCE,
-    OPEN_LOOP_OPENING,
-    SCHEDULE_MU_REF,
-    SCHEDULE_MU_MIN,
-    SCHEDULE_MU_MAX,
-    SCHEDULE_FILTER,
-    MASS_PER_DISC,
-    ROTARY_INERTIA_FACTOR,
-    SLOPE,
-    WHEEL_DIAMETER,
-    FRICTION_RADIUS,
-    DISC_MASS,
-    DISC_SPECIFIC_HEAT,
-    DISC_CONDUCTIVITY,
-    DISC_DENSITY,
-    DISC_MODEL,
-    DISC_MATERIAL,
-    SURFACE_DEPTH,
-    RING_AREA,
-    CONVECTION_AREA,
-    CONVECTION_STILL,
-    CONVECTION_REFERENCE,
-    CONVECTION_REFERENCE_SPEED,
-    CONVECTION_EXPONENT,
-    EMISSIVITY,
-    RADIATION_AREA,
-    AMBIENT_TEMPERATURE,
-    INITIAL_TEMPERATURE,
-    HEAT_PARTITION,
-    FADE_ONSET,
-    FADE_RATE,
-    FADE_FLOOR,
-) = range(N_PARAMS)
 
 SIGNALS = (
     "support_force",
@@ -826,20 +749,19 @@ def duty_states(cells: int = DISC_CELLS) -> tuple[str, ...]:
 DUTY_STATES = duty_states()
 """States of a duty phase with the default conduction grid."""
 N_DUTY_STATES = len(DUTY_STATES)
-DUTY_NAMES = (
-    "duty_brake",
-    "duty_force",
-    "duty_normal_force",
-    "duty_mu_required",
-    "duty_distance_end",
-    "duty_vehicle",
-)
+_DUTY_DECLARED: list[str] = []
+D_BRAKE = _parameter("duty_brake", _DUTY_DECLARED, N_PARAMS)
+D_FORCE = _parameter("duty_force", _DUTY_DECLARED, N_PARAMS)
+D_NORMAL = _parameter("duty_normal_force", _DUTY_DECLARED, N_PARAMS)
+D_MU_REQUIRED = _parameter("duty_mu_required", _DUTY_DECLARED, N_PARAMS)
+D_DISTANCE_END = _parameter("duty_distance_end", _DUTY_DECLARED, N_PARAMS)
+D_VEHICLE = _parameter("duty_vehicle", _DUTY_DECLARED, N_PARAMS)
+DUTY_NAMES = tuple(_DUTY_DECLARED)
 """Parameters of a duty phase, appended to the brake's vector (:data:`P_NAMES`): which brake acts
 (BRAKE_*), the SEHB's friction-force reference [N], the conventional calliper's normal force [N],
 the SEHB's self-energisation limit mu_required (Eq. 1) [-], the distance at which the phase ends
 [m], and how the vehicle moves (VEHICLE_*)."""
 N_DUTY_PARAMS = N_PARAMS + len(DUTY_NAMES)
-D_BRAKE, D_FORCE, D_NORMAL, D_MU_REQUIRED, D_DISTANCE_END, D_VEHICLE = range(N_PARAMS, N_DUTY_PARAMS)
 BRAKE_RELEASED, BRAKE_SEHB, BRAKE_CONVENTIONAL = 0.0, 1.0, 2.0
 VEHICLE_FREE, VEHICLE_SPEED_HELD, VEHICLE_STANDSTILL = 0.0, 1.0, 2.0
 DUTY_SIGNALS = (

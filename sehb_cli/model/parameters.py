@@ -29,6 +29,11 @@ SEAL_DAMPING_RATIO = 1.0
 """Damping ratio of the bristle mode, sigma1 = 2 zeta sqrt(sigma0 m), [-] ([CW95] Sec. 3.1)."""
 STROKE_RESERVE = 0.05
 """Fraction of a supporting chamber's volume left when its piston is on the end stop, [-]."""
+NOT_PACKED = ("friction_model", "batch", "disc_cells")
+"""The :class:`BrakeParameters` fields that are no entry of the parameter vector: the friction
+model (packed as its coefficients, the ``fm_*`` entries of :data:`sehb_cli.model.core.P_NAMES`),
+the batch's size, and the disc's cells (how many states a stop has: a structure, not a value).
+Every other field is the vector's entry of its name (a test holds the two together)."""
 
 
 @dataclass(frozen=True)
@@ -329,9 +334,7 @@ def pack(params: BrakeParameters) -> np.ndarray:
     out = np.zeros((1 if m is None else m, core.N_PARAMS))
     model = params.friction_model
     values: dict[str, Any] = {
-        f.name: getattr(params, f.name)
-        for f in dataclasses.fields(params)
-        if f.name not in ("friction_model", "batch")
+        f.name: getattr(params, f.name) for f in dataclasses.fields(params) if f.name not in NOT_PACKED
     }
     if params.mu is None:
         if model is None:
