@@ -47,6 +47,64 @@ def cached_cfunc(signature):
     return wrap
 
 
+class LazyCFunc:
+    """A C callback compiled, or loaded from the disk cache, on first use, not at import.
+
+    ``numba.cfunc`` compiles when it decorates: a module of callbacks would compile (or load)
+    all of them when imported, whatever the command runs. This stands in for the compiled
+    callback and makes it (:func:`cached_cfunc`, the function's own name, so its cache entry is
+    the same) when its ``address``, ``ctypes`` or any other attribute is first asked for."""
+
+    def __init__(self, fn, signature):
+        import threading
+
+        self.py_func = fn
+        self.signature = signature
+        self.__name__ = fn.__name__
+        self.__qualname__ = fn.__qualname__
+        self.__module__ = fn.__module__
+        self.__doc__ = fn.__doc__
+        self._compiled = None
+        self._lock = threading.Lock()
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the callback has been made in this process."""
+        return self._compiled is not None
+
+    def cfunc(self):
+        """The compiled callback (a ``numba`` ``CFunc``), made on the first call."""
+        with self._lock:
+            if self._compiled is None:
+                self._compiled = cached_cfunc(self.signature)(self.py_func)
+        return self._compiled
+
+    @property
+    def address(self) -> int:
+        return self.cfunc().address
+
+    @property
+    def ctypes(self):
+        return self.cfunc().ctypes
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return getattr(self.cfunc(), name)
+
+    def __repr__(self) -> str:
+        return f"<lazy cfunc {self.__module__}.{self.__qualname__}{'' if self.compiled else ' (not made)'}>"
+
+
+def lazy_cfunc(signature):
+    """Decorator: the function as a :class:`LazyCFunc` of ``signature``."""
+
+    def wrap(f):
+        return LazyCFunc(f, signature)
+
+    return wrap
+
+
 class CompileWatch:
     """Counts the time numba spends compiling (cache misses only: a function loaded from the disk
     cache is not compiled), and calls ``on_first()`` once, when the first compilation starts.

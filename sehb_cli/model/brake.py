@@ -104,7 +104,7 @@ def signals(vector: np.ndarray, y: np.ndarray) -> dict[str, np.ndarray]:
     if len(rows) not in (1, len(y2)):
         raise ValueError(f"state batch of {len(y2)} rows does not fit a parameter batch of {len(rows)}")
     out = np.empty((len(y2), core.N_SIGNALS))
-    core.evaluate_many(y2, rows, np.empty_like(y2), out, False)
+    core.brake_many(y2, rows, np.empty_like(y2), out)
     return {name: out[:, i] for i, name in enumerate(core.SIGNALS)}
 
 
@@ -123,7 +123,7 @@ class BrakeModel:
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         y2 = np.ascontiguousarray(np.atleast_2d(y), dtype=float)
         out = np.empty_like(y2)
-        core.evaluate_many(y2, self._rows_for(y2), out, np.empty((len(y2), core.N_SIGNALS)), False)
+        core.brake_many(y2, self._rows_for(y2), out, np.empty((len(y2), core.N_SIGNALS)))
         return out[0] if y.ndim == 1 else out
 
     def _rows_for(self, y2: np.ndarray) -> np.ndarray:

@@ -12,7 +12,8 @@ import os
 from pathlib import Path
 
 MARKER = "core.brake_rhs-"
-"""Name prefix of the index file of the compiled right-hand side (compiled at import of the core)."""
+"""Name prefix of the index file of the brake's compiled right-hand side (made by the first step
+response: :data:`sehb_cli.model.core.CALLBACKS`)."""
 
 
 def _folders() -> list[Path]:

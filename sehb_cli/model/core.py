@@ -8,6 +8,11 @@ use are those of :mod:`sehb_cli.physics`, compiled where they are used (:func:`_
 Parameters travel as one float64 vector (layout :data:`P_NAMES`, packed by
 :func:`sehb_cli.model.parameters.pack`); states as in :data:`STATES`. See
 :mod:`sehb_cli.model.brake` for the chain of forces and flows the equations implement.
+
+Nothing is compiled at import: each function is compiled (or loaded from numba's disk cache)
+where a command first calls it, the C callbacks too (:data:`CALLBACKS`), so that a step response
+does not compile the stop's or the duty's equations. The helpers of :func:`_brake` are inlined
+into it by numba (``inline="always"``): one compiled function, named parts.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import types as pytypes
 import numpy as np
 from numba import carray
 
-from sehb_cli.jit import RHS_SIGNATURE, cached_cfunc, cached_njit
+from sehb_cli.jit import RHS_SIGNATURE, cached_njit, lazy_cfunc
 from sehb_cli.physics import friction as fr
 from sehb_cli.physics import hydraulics as hy
 from sehb_cli.physics import thermal as th
@@ -340,7 +345,7 @@ def _cold_mu(p, pressure, sliding):
     return p[MU]
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _pad_friction(p, xa, va, sliding, temperature):
     """The pads on the disc: (F_N, mu, F_brake) at the actuator's position and velocity.
 
@@ -353,7 +358,7 @@ def _pad_friction(p, xa, va, sliding, temperature):
     return normal, mu, 2.0 * mu * normal
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _support_piston(p, xs, vs, zs, pa, pb, drive):
     """The supporting piston: m a = F_brake / i_L - (p_A A_A - p_B A_B) - seal - springs - stops.
 
@@ -370,7 +375,7 @@ def _support_piston(p, xs, vs, zs, pa, pb, drive):
     return hydraulic_force, seal_s, dzs, spring_s, stop_s, acc_s
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _support_chambers(p, xs, vs, pa, pb, ph, pl, e_a, e_b):
     """The supporting cylinder's chambers, rectified by four check valves into the HP line and
     from the LP line ([PTMC07] Sec. 2): returns (Q_A->HP, Q_B->HP, Q_LP->A, Q_LP->B, dp_A/dt,
@@ -387,7 +392,7 @@ def _support_chambers(p, xs, vs, pa, pb, ph, pl, e_a, e_b):
     return q_ah, q_bh, q_la, q_lb, dpa, dpb
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _valve(p, yv, ph, pl, p1, p2):
     """The 4/3 valve's four metering edges Q = B y sqrt(dp) ([PTMC07] Eq. 3), with the edges'
     overlap: returns (opening, Q_HP->bore, Q_ring->LP, Q_HP->ring, Q_bore->LP)."""
@@ -403,7 +408,7 @@ def _valve(p, yv, ph, pl, p1, p2):
     return opening, q_pa, q_bt, q_pb, q_at
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _actuator(p, xa, va, za, p1, p2, e_1, e_2, q_in_bore, q_out_bore, q_in_ring, q_out_ring, normal):
     """The brake actuator: m a = p1 A1 - p2 A2 + F_spring - F_N - seal - stops, and its chambers'
     pressure rates. Returns (dp1/dt, dp2/dt, seal force, its bristles' rate, stop force, a)."""
@@ -431,7 +436,7 @@ def _actuator(p, xa, va, za, p1, p2, e_1, e_2, q_in_bore, q_out_bore, q_in_ring,
     return dp1, dp2, seal_a, dza, stop_a, acc_a
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _lines(p, ph, pl, e_h, e_l, q_hp, q_lp):
     """The HP and LP lines with their piston accumulators: C(p) dp/dt = sum Q, C = V_line / E'(p)
     + dV_acc/dp ([NOTES] 4), with the net inflows ``q_hp``, ``q_lp``. Returns (V_acc,HP, V_acc,LP,
@@ -444,7 +449,7 @@ def _lines(p, ph, pl, e_h, e_l, q_hp, q_lp):
     return vol_h, vol_l, dph, dpl
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _controller(p, mu_filtered, hydraulic_force, p1, p2, yv, yd):
     """The P controller on the measured supporting force and the spool it drives.
 
@@ -653,27 +658,35 @@ def stop_rates(t, y, p, dydt, sig):
 
 
 @cached_njit
-def evaluate_many(ys, ps, rates, signals, stop):
-    """Rates and signals of many states (rows of ys), row i at parameters ps[i] (or ps[0] if ps has
-    one row): the brake alone, or with ``stop`` the brake on the vehicle."""
+def brake_many(ys, ps, rates, signals):
+    """Rates and signals of the brake alone at many states (rows of ys), row i at parameters
+    ps[i] (or ps[0] if ps has one row)."""
     for i in range(ys.shape[0]):
-        p = ps[i if ps.shape[0] > 1 else 0]
-        if stop:
-            stop_rates(0.0, ys[i], p, rates[i], signals[i])
-        else:
-            brake_rates(0.0, ys[i], p, rates[i], signals[i])
+        brake_rates(0.0, ys[i], ps[i if ps.shape[0] > 1 else 0], rates[i], signals[i])
+
+
+@cached_njit
+def stop_many(ys, ps, rates, signals):
+    """As :func:`brake_many` for the brake on the vehicle (:func:`stop_rates`)."""
+    for i in range(ys.shape[0]):
+        stop_rates(0.0, ys[i], ps[i if ps.shape[0] > 1 else 0], rates[i], signals[i])
+
+
+def evaluate_many(ys, ps, rates, signals, stop):
+    """:func:`stop_many` with ``stop``, else :func:`brake_many` (each compiled where first used)."""
+    (stop_many if stop else brake_many)(ys, ps, rates, signals)
 
 
 # --- C callbacks for the compiled integrator ------------------------------------------------------
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def brake_rhs(t, y, n, p, dydt):
     sig = np.empty(N_SIGNALS)
     brake_rates(t, carray(y, n), carray(p, N_PARAMS), carray(dydt, n), sig)
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def stop_rhs(t, y, n, p, dydt):
     sig = np.empty(N_STOP_SIGNALS)
     stop_rates(t, carray(y, n), carray(p, N_PARAMS), carray(dydt, n), sig)
@@ -704,7 +717,7 @@ STEP_EVENTS = ("contact", "breakaway", "accumulator_on_block", "first_force")
 """
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def step_events(t, y_ptr, n, p_ptr, out_ptr):
     y = carray(y_ptr, n)
     p = carray(p_ptr, N_PARAMS)
@@ -727,7 +740,7 @@ def step_events(t, y_ptr, n, p_ptr, out_ptr):
     out[3] = y[P_A] * p[AREA_A] - y[P_B] * p[AREA_B] - FIRST_FORCE_FRACTION * p[REFERENCE]
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def stop_events(t, y_ptr, n, p_ptr, out_ptr):
     y = carray(y_ptr, n)
     out = carray(out_ptr, 1)
@@ -848,13 +861,13 @@ def duty_signals_many(ys, p, out):
         duty_rates(0.0, ys[i], p, dydt, out[i])
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def duty_rhs(t, y, n, p, dydt):
     sig = np.empty(N_DUTY_SIGNALS)
     duty_rates(t, carray(y, n), carray(p, N_DUTY_PARAMS), carray(dydt, n), sig)
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def duty_events(t, y_ptr, n, p_ptr, out_ptr):
     """The vehicle reaches v_stop (falling), the phase's end distance (rising)."""
     y = carray(y_ptr, n)
@@ -862,3 +875,27 @@ def duty_events(t, y_ptr, n, p_ptr, out_ptr):
     out = carray(out_ptr, 2)
     out[0] = y[0] - STOP_SPEED
     out[1] = y[1] - p[D_DISTANCE_END]
+
+
+CALLBACKS = (brake_rhs, step_events, stop_rhs, stop_events, duty_rhs, duty_events)
+"""The model's C callbacks for the compiled integrator, each made where first used
+(:class:`sehb_cli.jit.LazyCFunc`): a step response makes the brake's, a stop the stop's, a duty
+the duty's."""
+
+
+def compile_all() -> None:
+    """Make every part of the model now (compiled, or loaded from numba's cache): its callbacks
+    and its evaluators along states. For a command about to start worker processes, so that the
+    workers load the parts instead of each compiling them."""
+    for callback in CALLBACKS:
+        callback.cfunc()
+    brake_many(
+        np.zeros((1, N_STATES)), np.ones((1, N_PARAMS)), np.zeros((1, N_STATES)), np.zeros((1, N_SIGNALS))
+    )
+    stop_many(
+        np.zeros((1, N_STOP_STATES)),
+        np.ones((1, N_PARAMS)),
+        np.zeros((1, N_STOP_STATES)),
+        np.zeros((1, N_STOP_SIGNALS)),
+    )
+    duty_signals_many(np.zeros((1, N_DUTY_STATES)), np.ones(N_DUTY_PARAMS), np.zeros((1, N_DUTY_SIGNALS)))

@@ -122,13 +122,13 @@ class StopModel:
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         y2 = np.ascontiguousarray(np.atleast_2d(y), dtype=float)
         out = np.empty_like(y2)
-        core.evaluate_many(y2, self._rows, out, np.empty((len(y2), core.N_STOP_SIGNALS)), True)
+        core.stop_many(y2, self._rows, out, np.empty((len(y2), core.N_STOP_SIGNALS)))
         return out[0] if y.ndim == 1 else out
 
     def signals(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:
         y2 = np.ascontiguousarray(np.atleast_2d(y), dtype=float)
         out = np.empty((len(y2), core.N_STOP_SIGNALS))
-        core.evaluate_many(y2, self._rows, np.empty_like(y2), out, True)
+        core.stop_many(y2, self._rows, np.empty_like(y2), out)
         return {name: out[:, i] for i, name in enumerate(core.STOP_SIGNALS)}
 
     def problem(self) -> CompiledProblem:

@@ -4,7 +4,9 @@ The method's coefficients are those of :class:`sehb_cli.ode.rosenbrock.RODAS4` (
 class, not copied); the starting step, the step-size control, the difference steps and the event
 search are the compiled functions of :mod:`sehb_cli.ode.control`, which the Python class calls
 too. This is the same integrator as a compiled loop, for problems whose right-hand side is compiled
-too. Nothing here knows about brakes.
+too. Nothing here knows about brakes. The loop, :func:`integrate`, is written as named steps
+(start, attempts, events, dense output, advance) that numba inlines into it (``inline="always"``):
+one compiled function.
 
 A problem is given, as with scipy's ``LowLevelCallable``, by the address of a C function
 
@@ -259,7 +261,7 @@ def _first_step_of(f, t0, t1, y0, p, atol, rtol):
     return _starting_step(f, t0, t1, y0, p, fy, atol, rtol, np.empty(n), np.empty(n), np.empty(n))
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _start_output(grid, out, event_times, t0, y):
     """NaN into the output and the event times; the states at t0 onto the grid points at t0.
     Returns the index of the first grid point after t0."""
@@ -273,12 +275,13 @@ def _start_output(grid, out, event_times, t0, y):
     while next_out < grid.shape[0] and grid[next_out] < t0:
         next_out += 1
     while next_out < grid.shape[0] and grid[next_out] == t0:
-        out[next_out, :] = y
+        for j in range(n):  # element by element: a slice assignment compiles numba's shape-error text
+            out[next_out, j] = y[j]
         next_out += 1
     return next_out
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _derivatives(f, t, y, p, fy, jac, ft, atol, colour, n_colours, sparsity, work_y, work_f, autonomous):
     """The Jacobian at (t, y) and, unless ``autonomous``, df/dt by a forward difference in t, both
     for the steps from t; returns the calls of f made."""
@@ -293,7 +296,7 @@ def _derivatives(f, t, y, p, fy, jac, ft, atol, colour, n_colours, sparsity, wor
     return calls
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _attempt(f, t, y, p, h, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rtol, autonomous):
     """One step attempt of length h from (t, y): the six stages into ``k`` ([HW96] IV.7, (7.4)
     with the W = I / (h gamma) - J of RODAS4) and the solution into ``y_new``.
@@ -343,7 +346,7 @@ def _attempt(f, t, y, p, h, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rt
     return _norm(k[5], y, y_new, atol, rtol), calls
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _dense_coefficients(k, h1, h2):
     """H1, H2 of the dense output from the stages ([HW96], rodas.f)."""
     for i in range(h1.shape[0]):
@@ -356,7 +359,7 @@ def _dense_coefficients(k, h1, h2):
         h2[i] = a2
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _step_events(g, p, t, t_new, y, y_new, h1, h2, directions, terminal, g_values, work, event_times):
     """The events over the accepted step [t, t_new]: the first time of each that changes sign in
     its direction, located on the dense output, into ``event_times``; returns the earliest
@@ -375,7 +378,7 @@ def _step_events(g, p, t, t_new, y, y_new, h1, h2, directions, terminal, g_value
     return t_stop
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _fill(grid, next_out, t, h, t_fill, y, y_new, h1, h2, out):
     """The dense output of the step from t of length h onto the grid points up to ``t_fill``;
     returns the index of the next grid point."""
@@ -385,7 +388,7 @@ def _fill(grid, next_out, t, h, t_fill, y, y_new, h1, h2, out):
     return next_out
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _start(f, g, t, t1, y, p, fy, g_old, first_step, max_step, atol, rtol, work_y, work_f, rhs):
     """f and the events at the start, and the first step: ``first_step``, or [HNW93]'s where it
     is 0 or less. Returns (status, step, calls of f): status -3 where f is not finite there."""
@@ -404,7 +407,7 @@ def _start(f, g, t, t1, y, p, fy, g_old, first_step, max_step, atol, rtol, work_
     return status, min(h, max_step, t1 - t), calls
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _accepted(
     f, t, t1, y, p, h, max_step, fy, ft, jac, e, piv, k, fi, yi, rhs, y_new, atol, rtol, autonomous
 ):
@@ -429,7 +432,7 @@ def _accepted(
             h *= control.rejected_factor(norm, _SAFETY, _MIN_FACTOR, _Q)
 
 
-@cached_njit
+@cached_njit(inline="always")
 def _advance(y, y_new, fy, fi):
     """The accepted step's end as the new state, its f as the new f; -3 where that is not finite."""
     status = 0
@@ -542,7 +545,8 @@ def integrate(
         t = t_new
         status = _advance(y, y_new, fy, fi)
         h = h * factor
-    y_end[:] = y
+    for i in range(n):
+        y_end[i] = y[i]
     stats[0] = nsteps
     stats[1] = nrej
     stats[2] = nfev
