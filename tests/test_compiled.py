@@ -486,3 +486,26 @@ def test_one_parameter_table():
     fields = {f.name for f in dataclasses.fields(BrakeParameters)} - set(NOT_PACKED)
     friction = {n for n in core.P_NAMES if n.startswith("fm_")}
     assert set(core.P_NAMES) - friction == fields
+
+
+def test_the_core_makes_only_what_it_runs():
+    """Importing the model makes none of its C callbacks; the step response's problem makes the
+    brake's two, and asking for the stop's event function makes it alone (each callback is
+    compiled, or loaded from numba's cache, where first used)."""
+    code = (
+        "from sehb_cli.model import core\n"
+        "from sehb_cli.model.brake import BrakeModel\n"
+        "made = lambda: sorted(c.__name__ for c in core.CALLBACKS if c.compiled)\n"
+        "print(made())\n"
+        "BrakeModel.problem()\n"
+        "print(made())\n"
+        "core.stop_events.address\n"
+        "print(made())\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines() == [
+        "[]",
+        "['brake_rhs', 'step_events']",
+        "['brake_rhs', 'step_events', 'stop_events']",
+    ]
