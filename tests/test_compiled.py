@@ -509,3 +509,24 @@ def test_the_core_makes_only_what_it_runs():
         "['brake_rhs', 'step_events']",
         "['brake_rhs', 'step_events', 'stop_events']",
     ]
+
+
+def test_one_state_table():
+    """The brake's states are declared once in model/core.py, ``CONSTANT = _state("name")`` in
+    order: STATES is their names and each constant its index; brake.INDEX agrees."""
+    import ast
+    from pathlib import Path
+
+    from sehb_cli.model import brake, core
+
+    tree = ast.parse(Path(core.__file__).read_text(encoding="utf-8"))
+    declared = [
+        (node.targets[0].id, node.value.args[0].value)
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and isinstance(node.value, ast.Call)
+        and ast.unparse(node.value.func) == "_state"
+    ]
+    assert [n for _, n in declared] == list(core.STATES) and len(core.STATES) == core.N_STATES == 15
+    for i, (constant, name) in enumerate(declared):
+        assert getattr(core, constant) == i == brake.INDEX[name]

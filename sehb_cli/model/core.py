@@ -77,30 +77,39 @@ _conduction = _law(
     slab_depth=_slab_depth,
 )
 
-STATES = (
-    "x_support",
-    "v_support",
-    "p_a",
-    "p_b",
-    "p_hp",
-    "p_lp",
-    "spool",
-    "spool_rate",
-    "x_actuator",
-    "v_actuator",
-    "p_bore",
-    "p_ring",
-    "z_support",
-    "z_actuator",
-    "mu_estimate",
-)
+_STATE_DECLARED: list[str] = []
+
+
+def _state(name: str) -> int:
+    """Declare the next brake state: returns its index (a compile-time constant, as for the
+    parameters below)."""
+    _STATE_DECLARED.append(name)
+    return len(_STATE_DECLARED) - 1
+
+
+# The brake's states, declared once: each line its index constant and its name, in order.
+X_S = _state("x_support")
+V_S = _state("v_support")
+P_A = _state("p_a")
+P_B = _state("p_b")
+P_HP = _state("p_hp")
+P_LP = _state("p_lp")
+Y_V = _state("spool")
+Y_D = _state("spool_rate")
+X_A = _state("x_actuator")
+V_A = _state("v_actuator")
+P_1 = _state("p_bore")
+P_2 = _state("p_ring")
+Z_S = _state("z_support")
+Z_A = _state("z_actuator")
+MU_F = _state("mu_estimate")
+STATES = tuple(_STATE_DECLARED)
 """Brake states: supporting piston position and velocity, its chamber pressures A (loaded) and B,
 HP and LP line pressures, spool position / y_max and rate, actuator position (0 released) and
 velocity, pressures on the actuator's piston face and ring, the bristle deflections of the
 supporting and actuator seals (LuGre), the gain schedule's filtered friction estimate (constant
 without a schedule). SI, gauge pressures."""
 N_STATES = len(STATES)
-(X_S, V_S, P_A, P_B, P_HP, P_LP, Y_V, Y_D, X_A, V_A, P_1, P_2, Z_S, Z_A, MU_F) = range(N_STATES)
 
 DISC_CELLS = 20
 """Cells of the disc's conduction grid unless the spec says otherwise ([thermal] cells)."""
