@@ -73,8 +73,8 @@ def cache_notice(folders: list[Path] | None = None) -> str | None:
         return None
     return (
         f"note: numba cannot write its cache ({', '.join(str(f) for f in tried)}: none writable), so "
-        "every run compiles the model again (about 20 s); set NUMBA_CACHE_DIR to a folder you can "
-        "write, e.g. export NUMBA_CACHE_DIR=$HOME/.cache/numba-sehb"
+        "every run compiles the parts of the model it runs again (10 to 20 s); set NUMBA_CACHE_DIR to a "
+        "folder you can write, e.g. export NUMBA_CACHE_DIR=$HOME/.cache/numba-sehb"
     )
 
 
