@@ -453,21 +453,80 @@ def test_one_parameter_table():
     from pathlib import Path
 
     from sehb_cli.model import core
-    from sehb_cli.model.parameters import BrakeParameters
+    from sehb_cli.model.parameters import NOT_PACKED, BrakeParameters
 
+    # the declaration: one line ``CONSTANT = _parameter("name")`` per entry, in order
     tree = ast.parse(Path(core.__file__).read_text(encoding="utf-8"))
-    (constants,) = [
-        [e.id for e in node.targets[0].elts]
+    declared = [
+        (node.targets[0].id, node.value.args[0].value)
         for node in tree.body
         if isinstance(node, ast.Assign)
-        and isinstance(node.targets[0], ast.Tuple)
-        and ast.unparse(node.value) == "range(N_PARAMS)"
+        and isinstance(node.value, ast.Call)
+        and ast.unparse(node.value.func) == "_parameter"
+        and len(node.value.args) == 1
     ]
+    constants = [c for c, _ in declared]
+    assert [n for _, n in declared] == list(core.P_NAMES)
     assert len(constants) == core.N_PARAMS == len(set(core.P_NAMES))
     for i, (constant, name) in enumerate(zip(constants, core.P_NAMES, strict=True)):
         assert constant.lower() in (name, name.replace("actuator_", "act_", 1)), (i, constant, name)
         assert getattr(core, constant) == i
+    duty = [  # a duty phase's, appended to the brake's
+        (node.targets[0].id, node.value.args[0].value)
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and isinstance(node.value, ast.Call)
+        and ast.unparse(node.value.func) == "_parameter"
+        and len(node.value.args) == 3
+    ]
+    assert [n for _, n in duty] == list(core.DUTY_NAMES)
+    assert [getattr(core, c) for c, _ in duty] == list(range(core.N_PARAMS, core.N_DUTY_PARAMS))
     # disc_cells sets how many states a stop has (a structure, not a packed value)
-    fields = {f.name for f in dataclasses.fields(BrakeParameters)} - {"friction_model", "batch", "disc_cells"}
+    assert set(NOT_PACKED) == {"friction_model", "batch", "disc_cells"}
+    fields = {f.name for f in dataclasses.fields(BrakeParameters)} - set(NOT_PACKED)
     friction = {n for n in core.P_NAMES if n.startswith("fm_")}
     assert set(core.P_NAMES) - friction == fields
+
+
+def test_the_core_makes_only_what_it_runs():
+    """Importing the model makes none of its C callbacks; the step response's problem makes the
+    brake's two, and asking for the stop's event function makes it alone (each callback is
+    compiled, or loaded from numba's cache, where first used)."""
+    code = (
+        "from sehb_cli.model import core\n"
+        "from sehb_cli.model.brake import BrakeModel\n"
+        "made = lambda: sorted(c.__name__ for c in core.CALLBACKS if c.compiled)\n"
+        "print(made())\n"
+        "BrakeModel.problem()\n"
+        "print(made())\n"
+        "core.stop_events.address\n"
+        "print(made())\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines() == [
+        "[]",
+        "['brake_rhs', 'step_events']",
+        "['brake_rhs', 'step_events', 'stop_events']",
+    ]
+
+
+def test_one_state_table():
+    """The brake's states are declared once in model/core.py, ``CONSTANT = _state("name")`` in
+    order: STATES is their names and each constant its index; brake.INDEX agrees."""
+    import ast
+    from pathlib import Path
+
+    from sehb_cli.model import brake, core
+
+    tree = ast.parse(Path(core.__file__).read_text(encoding="utf-8"))
+    declared = [
+        (node.targets[0].id, node.value.args[0].value)
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and isinstance(node.value, ast.Call)
+        and ast.unparse(node.value.func) == "_state"
+    ]
+    assert [n for _, n in declared] == list(core.STATES) and len(core.STATES) == core.N_STATES == 15
+    for i, (constant, name) in enumerate(declared):
+        assert getattr(core, constant) == i == brake.INDEX[name]

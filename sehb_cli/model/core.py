@@ -8,6 +8,11 @@ use are those of :mod:`sehb_cli.physics`, compiled where they are used (:func:`_
 Parameters travel as one float64 vector (layout :data:`P_NAMES`, packed by
 :func:`sehb_cli.model.parameters.pack`); states as in :data:`STATES`. See
 :mod:`sehb_cli.model.brake` for the chain of forces and flows the equations implement.
+
+Nothing is compiled at import: each function is compiled (or loaded from numba's disk cache)
+where a command first calls it, the C callbacks too (:data:`CALLBACKS`), so that a step response
+does not compile the stop's or the duty's equations. The helpers of :func:`_brake` are inlined
+into it by numba (``inline="always"``): one compiled function, named parts.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import types as pytypes
 import numpy as np
 from numba import carray
 
-from sehb_cli.jit import RHS_SIGNATURE, cached_cfunc, cached_njit
+from sehb_cli.jit import RHS_SIGNATURE, cached_njit, lazy_cfunc
 from sehb_cli.physics import friction as fr
 from sehb_cli.physics import hydraulics as hy
 from sehb_cli.physics import thermal as th
@@ -72,30 +77,39 @@ _conduction = _law(
     slab_depth=_slab_depth,
 )
 
-STATES = (
-    "x_support",
-    "v_support",
-    "p_a",
-    "p_b",
-    "p_hp",
-    "p_lp",
-    "spool",
-    "spool_rate",
-    "x_actuator",
-    "v_actuator",
-    "p_bore",
-    "p_ring",
-    "z_support",
-    "z_actuator",
-    "mu_estimate",
-)
+_STATE_DECLARED: list[str] = []
+
+
+def _state(name: str) -> int:
+    """Declare the next brake state: returns its index (a compile-time constant, as for the
+    parameters below)."""
+    _STATE_DECLARED.append(name)
+    return len(_STATE_DECLARED) - 1
+
+
+# The brake's states, declared once: each line its index constant and its name, in order.
+X_S = _state("x_support")
+V_S = _state("v_support")
+P_A = _state("p_a")
+P_B = _state("p_b")
+P_HP = _state("p_hp")
+P_LP = _state("p_lp")
+Y_V = _state("spool")
+Y_D = _state("spool_rate")
+X_A = _state("x_actuator")
+V_A = _state("v_actuator")
+P_1 = _state("p_bore")
+P_2 = _state("p_ring")
+Z_S = _state("z_support")
+Z_A = _state("z_actuator")
+MU_F = _state("mu_estimate")
+STATES = tuple(_STATE_DECLARED)
 """Brake states: supporting piston position and velocity, its chamber pressures A (loaded) and B,
 HP and LP line pressures, spool position / y_max and rate, actuator position (0 released) and
 velocity, pressures on the actuator's piston face and ring, the bristle deflections of the
 supporting and actuator seals (LuGre), the gain schedule's filtered friction estimate (constant
 without a schedule). SI, gauge pressures."""
 N_STATES = len(STATES)
-(X_S, V_S, P_A, P_B, P_HP, P_LP, Y_V, Y_D, X_A, V_A, P_1, P_2, Z_S, Z_A, MU_F) = range(N_STATES)
 
 DISC_CELLS = 20
 """Cells of the disc's conduction grid unless the spec says otherwise ([thermal] cells)."""
@@ -123,218 +137,141 @@ T_SURFACE = DISC
 """The disc's first temperature state: the conduction grid's surface cell (the two-node model's
 surface node), the temperature that fades mu."""
 
-P_NAMES = (
-    # supporting cylinder and calliper
-    "gear_ratio",
-    "area_a",
-    "area_b",
-    "volume_a",
-    "volume_b",
-    "stroke_a",
-    "stroke_b",
-    "support_mass",
-    "support_breakaway",
-    "support_coulomb",
-    "support_viscous",
-    "support_spring_preload",
-    "support_spring_rate",
-    # actuator and contact
-    "actuator_area_bore",
-    "actuator_area_ring",
-    "actuator_volume_bore",
-    "actuator_volume_ring",
-    "actuator_travel_back",
-    "actuator_travel_forward",
-    "actuator_mass",
-    "actuator_breakaway",
-    "actuator_coulomb",
-    "actuator_viscous",
-    "actuator_spring_force",
-    "actuator_spring_rate",
-    "clearance",
-    "total_stiffness",
-    "contact_damping",
-    "pad_area",
-    "sliding_speed",
-    # valve and check valves
-    "valve_conductance",
-    "valve_transition",
-    "valve_omega",
-    "valve_damping",
-    "valve_overlap",
-    "check_conductance",
-    "check_cracking",
-    "check_opening",
-    # accumulators and lines
-    "hp_capacity",
-    "hp_gas_volume",
-    "hp_precharge",
-    "hp_line_volume",
-    "lp_capacity",
-    "lp_gas_volume",
-    "lp_precharge",
-    "lp_line_volume",
-    "gas_exponent",
-    "hp_initial",
-    "lp_initial",
-    # fluid
-    "bulk_modulus",
-    "air_content",
-    "atmospheric_pressure",
-    # seal friction (LuGre): presliding displacement, damping ratio of the bristles
-    "seal_presliding",
-    "seal_damping_ratio",
-    # friction coefficient: constant (NaN: the state-dependent model with these coefficients)
-    "mu",
-    "fm_c_a",
-    "fm_c_b",
-    "fm_e_b",
-    "fm_p0",
-    "fm_v0",
-    "fm_p_min",
-    "fm_p_max",
-    "fm_mu_zero",
-    "fm_v_clamp",
-    # controller: u = K (F_ref - F_measured); open loop when open_loop_opening is not NaN
-    "gain",
-    "reference",
-    "open_loop_opening",
-    # the controller's gain schedule on the estimated mu (mu_ref 0: a fixed gain), the estimate's
-    # limits and its first-order filter time constant
-    "schedule_mu_ref",
-    "schedule_mu_min",
-    "schedule_mu_max",
-    "schedule_filter",
-    # vehicle (a stop): mass share, rotary inertia factor, down-gradient, wheel diameter, friction radius
-    "mass_per_disc",
-    "rotary_inertia_factor",
-    "slope",
-    "wheel_diameter",
-    "friction_radius",
-    # disc thermal model (sehb_cli.physics.thermal) and friction fade mu(T) = mu f(T_surface)
-    "disc_mass",
-    "disc_specific_heat",
-    "disc_conductivity",
-    "disc_density",
-    "disc_model",
-    "disc_material",
-    "surface_depth",
-    "ring_area",
-    "convection_area",
-    "convection_still",
-    "convection_reference",
-    "convection_reference_speed",
-    "convection_exponent",
-    "emissivity",
-    "radiation_area",
-    "ambient_temperature",
-    "initial_temperature",
-    "heat_partition",
-    "fade_onset",
-    "fade_rate",
-    "fade_floor",
-)
-"""Layout of the parameter vector."""
+_DECLARED: list[str] = []
+
+
+def _parameter(name: str, table: list[str] = _DECLARED, offset: int = 0) -> int:
+    """Declare the next entry of a parameter vector (the brake's, or what a duty phase appends at
+    ``offset``): returns its index, which the compiled functions read as a global (numba takes a
+    global int as a compile-time constant)."""
+    table.append(name)
+    return offset + len(table) - 1
+
+
+# The parameter vector, declared once: each line its index constant and its name, in order
+# (:func:`sehb_cli.model.parameters.pack` fills it from the BrakeParameters fields of these names).
+# supporting cylinder and calliper
+GEAR_RATIO = _parameter("gear_ratio")
+AREA_A = _parameter("area_a")
+AREA_B = _parameter("area_b")
+VOLUME_A = _parameter("volume_a")
+VOLUME_B = _parameter("volume_b")
+STROKE_A = _parameter("stroke_a")
+STROKE_B = _parameter("stroke_b")
+SUPPORT_MASS = _parameter("support_mass")
+SUPPORT_BREAKAWAY = _parameter("support_breakaway")
+SUPPORT_COULOMB = _parameter("support_coulomb")
+SUPPORT_VISCOUS = _parameter("support_viscous")
+SUPPORT_SPRING_PRELOAD = _parameter("support_spring_preload")
+SUPPORT_SPRING_RATE = _parameter("support_spring_rate")
+
+# actuator and contact
+ACT_AREA_BORE = _parameter("actuator_area_bore")
+ACT_AREA_RING = _parameter("actuator_area_ring")
+ACT_VOLUME_BORE = _parameter("actuator_volume_bore")
+ACT_VOLUME_RING = _parameter("actuator_volume_ring")
+ACT_TRAVEL_BACK = _parameter("actuator_travel_back")
+ACT_TRAVEL_FORWARD = _parameter("actuator_travel_forward")
+ACT_MASS = _parameter("actuator_mass")
+ACT_BREAKAWAY = _parameter("actuator_breakaway")
+ACT_COULOMB = _parameter("actuator_coulomb")
+ACT_VISCOUS = _parameter("actuator_viscous")
+ACT_SPRING_FORCE = _parameter("actuator_spring_force")
+ACT_SPRING_RATE = _parameter("actuator_spring_rate")
+CLEARANCE = _parameter("clearance")
+TOTAL_STIFFNESS = _parameter("total_stiffness")
+CONTACT_DAMPING = _parameter("contact_damping")
+PAD_AREA = _parameter("pad_area")
+SLIDING_SPEED = _parameter("sliding_speed")
+
+# valve and check valves
+VALVE_CONDUCTANCE = _parameter("valve_conductance")
+VALVE_TRANSITION = _parameter("valve_transition")
+VALVE_OMEGA = _parameter("valve_omega")
+VALVE_DAMPING = _parameter("valve_damping")
+VALVE_OVERLAP = _parameter("valve_overlap")
+CHECK_CONDUCTANCE = _parameter("check_conductance")
+CHECK_CRACKING = _parameter("check_cracking")
+CHECK_OPENING = _parameter("check_opening")
+
+# accumulators and lines
+HP_CAPACITY = _parameter("hp_capacity")
+HP_GAS_VOLUME = _parameter("hp_gas_volume")
+HP_PRECHARGE = _parameter("hp_precharge")
+HP_LINE_VOLUME = _parameter("hp_line_volume")
+LP_CAPACITY = _parameter("lp_capacity")
+LP_GAS_VOLUME = _parameter("lp_gas_volume")
+LP_PRECHARGE = _parameter("lp_precharge")
+LP_LINE_VOLUME = _parameter("lp_line_volume")
+GAS_EXPONENT = _parameter("gas_exponent")
+HP_INITIAL = _parameter("hp_initial")
+LP_INITIAL = _parameter("lp_initial")
+
+# fluid
+BULK_MODULUS = _parameter("bulk_modulus")
+AIR_CONTENT = _parameter("air_content")
+ATMOSPHERIC_PRESSURE = _parameter("atmospheric_pressure")
+
+# seal friction (LuGre): presliding displacement, damping ratio of the bristles
+SEAL_PRESLIDING = _parameter("seal_presliding")
+SEAL_DAMPING_RATIO = _parameter("seal_damping_ratio")
+
+# friction coefficient: constant (NaN: the state-dependent model with these coefficients)
+MU = _parameter("mu")
+FM_C_A = _parameter("fm_c_a")
+FM_C_B = _parameter("fm_c_b")
+FM_E_B = _parameter("fm_e_b")
+FM_P0 = _parameter("fm_p0")
+FM_V0 = _parameter("fm_v0")
+FM_P_MIN = _parameter("fm_p_min")
+FM_P_MAX = _parameter("fm_p_max")
+FM_MU_ZERO = _parameter("fm_mu_zero")
+FM_V_CLAMP = _parameter("fm_v_clamp")
+
+# controller: u = K (F_ref - F_measured); open loop when open_loop_opening is not NaN
+GAIN = _parameter("gain")
+REFERENCE = _parameter("reference")
+OPEN_LOOP_OPENING = _parameter("open_loop_opening")
+
+# the controller's gain schedule on the estimated mu (mu_ref 0: a fixed gain), the estimate's
+# limits and its first-order filter time constant
+SCHEDULE_MU_REF = _parameter("schedule_mu_ref")
+SCHEDULE_MU_MIN = _parameter("schedule_mu_min")
+SCHEDULE_MU_MAX = _parameter("schedule_mu_max")
+SCHEDULE_FILTER = _parameter("schedule_filter")
+
+# vehicle (a stop): mass share, rotary inertia factor, down-gradient, wheel diameter, friction radius
+MASS_PER_DISC = _parameter("mass_per_disc")
+ROTARY_INERTIA_FACTOR = _parameter("rotary_inertia_factor")
+SLOPE = _parameter("slope")
+WHEEL_DIAMETER = _parameter("wheel_diameter")
+FRICTION_RADIUS = _parameter("friction_radius")
+
+# disc thermal model (sehb_cli.physics.thermal) and friction fade mu(T) = mu f(T_surface)
+DISC_MASS = _parameter("disc_mass")
+DISC_SPECIFIC_HEAT = _parameter("disc_specific_heat")
+DISC_CONDUCTIVITY = _parameter("disc_conductivity")
+DISC_DENSITY = _parameter("disc_density")
+DISC_MODEL = _parameter("disc_model")
+DISC_MATERIAL = _parameter("disc_material")
+SURFACE_DEPTH = _parameter("surface_depth")
+RING_AREA = _parameter("ring_area")
+CONVECTION_AREA = _parameter("convection_area")
+CONVECTION_STILL = _parameter("convection_still")
+CONVECTION_REFERENCE = _parameter("convection_reference")
+CONVECTION_REFERENCE_SPEED = _parameter("convection_reference_speed")
+CONVECTION_EXPONENT = _parameter("convection_exponent")
+EMISSIVITY = _parameter("emissivity")
+RADIATION_AREA = _parameter("radiation_area")
+AMBIENT_TEMPERATURE = _parameter("ambient_temperature")
+INITIAL_TEMPERATURE = _parameter("initial_temperature")
+HEAT_PARTITION = _parameter("heat_partition")
+FADE_ONSET = _parameter("fade_onset")
+FADE_RATE = _parameter("fade_rate")
+FADE_FLOOR = _parameter("fade_floor")
+P_NAMES = tuple(_DECLARED)
+"""Layout of the parameter vector: the names declared above, in order."""
 N_PARAMS = len(P_NAMES)
-(
-    GEAR_RATIO,
-    AREA_A,
-    AREA_B,
-    VOLUME_A,
-    VOLUME_B,
-    STROKE_A,
-    STROKE_B,
-    SUPPORT_MASS,
-    SUPPORT_BREAKAWAY,
-    SUPPORT_COULOMB,
-    SUPPORT_VISCOUS,
-    SUPPORT_SPRING_PRELOAD,
-    SUPPORT_SPRING_RATE,
-    ACT_AREA_BORE,
-    ACT_AREA_RING,
-    ACT_VOLUME_BORE,
-    ACT_VOLUME_RING,
-    ACT_TRAVEL_BACK,
-    ACT_TRAVEL_FORWARD,
-    ACT_MASS,
-    ACT_BREAKAWAY,
-    ACT_COULOMB,
-    ACT_VISCOUS,
-    ACT_SPRING_FORCE,
-    ACT_SPRING_RATE,
-    CLEARANCE,
-    TOTAL_STIFFNESS,
-    CONTACT_DAMPING,
-    PAD_AREA,
-    SLIDING_SPEED,
-    VALVE_CONDUCTANCE,
-    VALVE_TRANSITION,
-    VALVE_OMEGA,
-    VALVE_DAMPING,
-    VALVE_OVERLAP,
-    CHECK_CONDUCTANCE,
-    CHECK_CRACKING,
-    CHECK_OPENING,
-    HP_CAPACITY,
-    HP_GAS_VOLUME,
-    HP_PRECHARGE,
-    HP_LINE_VOLUME,
-    LP_CAPACITY,
-    LP_GAS_VOLUME,
-    LP_PRECHARGE,
-    LP_LINE_VOLUME,
-    GAS_EXPONENT,
-    HP_INITIAL,
-    LP_INITIAL,
-    BULK_MODULUS,
-    AIR_CONTENT,
-    ATMOSPHERIC_PRESSURE,
-    SEAL_PRESLIDING,
-    SEAL_DAMPING_RATIO,
-    MU,
-    FM_C_A,
-    FM_C_B,
-    FM_E_B,
-    FM_P0,
-    FM_V0,
-    FM_P_MIN,
-    FM_P_MAX,
-    FM_MU_ZERO,
-    FM_V_CLAMP,
-    GAIN,
-    REFERENCE,
-    OPEN_LOOP_OPENING,
-    SCHEDULE_MU_REF,
-    SCHEDULE_MU_MIN,
-    SCHEDULE_MU_MAX,
-    SCHEDULE_FILTER,
-    MASS_PER_DISC,
-    ROTARY_INERTIA_FACTOR,
-    SLOPE,
-    WHEEL_DIAMETER,
-    FRICTION_RADIUS,
-    DISC_MASS,
-    DISC_SPECIFIC_HEAT,
-    DISC_CONDUCTIVITY,
-    DISC_DENSITY,
-    DISC_MODEL,
-    DISC_MATERIAL,
-    SURFACE_DEPTH,
-    RING_AREA,
-    CONVECTION_AREA,
-    CONVECTION_STILL,
-    CONVECTION_REFERENCE,
-    CONVECTION_REFERENCE_SPEED,
-    CONVECTION_EXPONENT,
-    EMISSIVITY,
-    RADIATION_AREA,
-    AMBIENT_TEMPERATURE,
-    INITIAL_TEMPERATURE,
-    HEAT_PARTITION,
-    FADE_ONSET,
-    FADE_RATE,
-    FADE_FLOOR,
-) = range(N_PARAMS)
 
 SIGNALS = (
     "support_force",
@@ -417,46 +354,41 @@ def _cold_mu(p, pressure, sliding):
     return p[MU]
 
 
-@cached_njit
-def _brake(t, y, p, sliding, temperature, dydt, sig):
-    """Rates of the 15 brake states into ``dydt`` and the signals into ``sig``.
+@cached_njit(inline="always")
+def _pad_friction(p, xa, va, sliding, temperature):
+    """The pads on the disc: (F_N, mu, F_brake) at the actuator's position and velocity.
 
-    ``sliding`` is the pads' sliding speed [m/s] (the parameter's, or the vehicle's at a stop);
-    ``temperature`` the friction-surface temperature [K] that fades mu (the initial disc
-    temperature for a step response; fade is off unless fade_rate > 0).
-    """
-    xs, vs, pa, pb, ph, pl = y[X_S], y[V_S], y[P_A], y[P_B], y[P_HP], y[P_LP]
-    yv, yd, xa, va, p1, p2 = y[Y_V], y[Y_D], y[X_A], y[V_A], y[P_1], y[P_2]
-    zs, za = y[Z_S], y[Z_A]
-    e0, air, atm = p[BULK_MODULUS], p[AIR_CONTENT], p[ATMOSPHERIC_PRESSURE]
-    e_a = _modulus(pa, e0, air, atm)
-    e_b = _modulus(pb, e0, air, atm)
-    e_h = _modulus(ph, e0, air, atm)
-    e_l = _modulus(pl, e0, air, atm)
-    e_1 = _modulus(p1, e0, air, atm)
-    e_2 = _modulus(p2, e0, air, atm)
-
-    # contact and friction: F_N through the stiffness chain, F_brake = 2 mu F_N ([PTMC07] Sec. 3)
+    F_N through the stiffness chain, smoothed at contact, F_brake = 2 mu F_N ([PTMC07] Sec. 3);
+    mu the constant or [PTMC07] Eq. 14 to 16 at the pad pressure, faded at ``temperature``."""
     penetration, d_pen = _contact(xa - p[CLEARANCE], CONTACT_WIDTH)
     normal = max(p[TOTAL_STIFFNESS] * penetration + p[CONTACT_DAMPING] * va * d_pen, 0.0)
     mu = _cold_mu(p, normal / p[PAD_AREA], sliding)  # constant, or [PTMC07] Eq. 14 to 16
     mu *= _fade(temperature, p[FADE_ONSET], p[FADE_RATE], p[FADE_FLOOR])  # [friction] fade (thermal.py)
-    friction = 2.0 * mu * normal
-    drive = friction / p[GEAR_RATIO]  # [PTMC07] Eq. 2: F_Sup = F_brake / i_L
+    return normal, mu, 2.0 * mu * normal
 
-    # supporting cylinder: m a = F_brake / i_L - (p_A A_A - p_B A_B) - seal - springs - stops
+
+@cached_njit(inline="always")
+def _support_piston(p, xs, vs, zs, pa, pb, drive):
+    """The supporting piston: m a = F_brake / i_L - (p_A A_A - p_B A_B) - seal - springs - stops.
+
+    Returns (p_A A_A - p_B A_B, seal force, its bristles' rate, spring force, stop force, a)."""
     hydraulic_force = pa * p[AREA_A] - pb * p[AREA_B]
     z0 = p[SEAL_PRESLIDING]
-    zeta = p[SEAL_DAMPING_RATIO]
-    sigma1_s = 2.0 * zeta * np.sqrt(p[SUPPORT_BREAKAWAY] / z0 * p[SUPPORT_MASS])
+    sigma1_s = 2.0 * p[SEAL_DAMPING_RATIO] * np.sqrt(p[SUPPORT_BREAKAWAY] / z0 * p[SUPPORT_MASS])
     seal_s, dzs = _lugre(
         vs, zs, p[SUPPORT_BREAKAWAY], p[SUPPORT_COULOMB], p[SUPPORT_VISCOUS], STRIBECK_VELOCITY, z0, sigma1_s
     )
     spring_s = _spring(xs, p[SUPPORT_SPRING_PRELOAD], p[SUPPORT_SPRING_RATE], PRELOAD_SMOOTHING_LENGTH)
     stop_s = _stops(xs, vs, -p[STROKE_B], p[STROKE_A], END_STOP_STIFFNESS, END_STOP_DAMPING, CONTACT_WIDTH)
     acc_s = (drive - hydraulic_force - seal_s - spring_s - stop_s) / p[SUPPORT_MASS]
+    return hydraulic_force, seal_s, dzs, spring_s, stop_s, acc_s
 
-    # four check valves rectify the chambers into the HP line and from the LP line ([PTMC07] Sec. 2)
+
+@cached_njit(inline="always")
+def _support_chambers(p, xs, vs, pa, pb, ph, pl, e_a, e_b):
+    """The supporting cylinder's chambers, rectified by four check valves into the HP line and
+    from the LP line ([PTMC07] Sec. 2): returns (Q_A->HP, Q_B->HP, Q_LP->A, Q_LP->B, dp_A/dt,
+    dp_B/dt) at the effective moduli ``e_a``, ``e_b``."""
     cq, cc, co, tr = p[CHECK_CONDUCTANCE], p[CHECK_CRACKING], p[CHECK_OPENING], p[VALVE_TRANSITION]
     q_ah = _check_valve(pa - ph, cq, cc, co, tr)
     q_bh = _check_valve(pb - ph, cq, cc, co, tr)
@@ -466,8 +398,14 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
     v_b = max(p[VOLUME_B] + p[AREA_B] * xs, 1e-3 * p[VOLUME_B])
     dpa = e_a / v_a * (p[AREA_A] * vs - q_ah + q_la)  # dp/dt = E'(p) / V (sum Q - dV/dt), [NOTES] 4
     dpb = e_b / v_b * (-p[AREA_B] * vs - q_bh + q_lb)
+    return q_ah, q_bh, q_la, q_lb, dpa, dpb
 
-    # 4/3 valve, four metering edges Q = B y sqrt(dp) ([PTMC07] Eq. 3), with the edges' overlap
+
+@cached_njit(inline="always")
+def _valve(p, yv, ph, pl, p1, p2):
+    """The 4/3 valve's four metering edges Q = B y sqrt(dp) ([PTMC07] Eq. 3), with the edges'
+    overlap: returns (opening, Q_HP->bore, Q_ring->LP, Q_HP->ring, Q_bore->LP)."""
+    tr = p[VALVE_TRANSITION]
     opening = min(max(yv, -1.0), 1.0)
     u = p[VALVE_OVERLAP]
     pos = _edge(opening, u) * p[VALVE_CONDUCTANCE]
@@ -476,15 +414,21 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
     q_bt = _orifice(p2 - pl, pos, tr)  # ring -> LP
     q_pb = _orifice(ph - p2, neg, tr)  # HP -> ring
     q_at = _orifice(p1 - pl, neg, tr)  # piston face -> LP
+    return opening, q_pa, q_bt, q_pb, q_at
 
-    # brake actuator: m a = p1 A1 - p2 A2 + F_spring - F_N - seal - stops
+
+@cached_njit(inline="always")
+def _actuator(p, xa, va, za, p1, p2, e_1, e_2, q_in_bore, q_out_bore, q_in_ring, q_out_ring, normal):
+    """The brake actuator: m a = p1 A1 - p2 A2 + F_spring - F_N - seal - stops, and its chambers'
+    pressure rates. Returns (dp1/dt, dp2/dt, seal force, its bristles' rate, stop force, a)."""
     a1, a2 = p[ACT_AREA_BORE], p[ACT_AREA_RING]
     v_1 = max(p[ACT_VOLUME_BORE] + a1 * xa, 1e-3 * p[ACT_VOLUME_BORE])
     v_2 = max(p[ACT_VOLUME_RING] - a2 * xa, 1e-3 * p[ACT_VOLUME_RING])
-    dp1 = e_1 / v_1 * (q_pa - q_at - a1 * va)
-    dp2 = e_2 / v_2 * (q_pb - q_bt + a2 * va)
+    dp1 = e_1 / v_1 * (q_in_bore - q_out_bore - a1 * va)
+    dp2 = e_2 / v_2 * (q_in_ring - q_out_ring + a2 * va)
     spring_a = p[ACT_SPRING_FORCE] - p[ACT_SPRING_RATE] * xa
-    sigma1_a = 2.0 * zeta * np.sqrt(p[ACT_BREAKAWAY] / z0 * p[ACT_MASS])
+    z0 = p[SEAL_PRESLIDING]
+    sigma1_a = 2.0 * p[SEAL_DAMPING_RATIO] * np.sqrt(p[ACT_BREAKAWAY] / z0 * p[ACT_MASS])
     seal_a, dza = _lugre(
         va, za, p[ACT_BREAKAWAY], p[ACT_COULOMB], p[ACT_VISCOUS], STRIBECK_VELOCITY, z0, sigma1_a
     )
@@ -498,32 +442,46 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
         CONTACT_WIDTH,
     )
     acc_a = (p1 * a1 - p2 * a2 + spring_a - normal - seal_a - stop_a) / p[ACT_MASS]
+    return dp1, dp2, seal_a, dza, stop_a, acc_a
 
-    # lines with piston accumulators: C(p) dp/dt = sum Q, C = V_line / E'(p) + dV_acc/dp ([NOTES] 4)
+
+@cached_njit(inline="always")
+def _lines(p, ph, pl, e_h, e_l, q_hp, q_lp):
+    """The HP and LP lines with their piston accumulators: C(p) dp/dt = sum Q, C = V_line / E'(p)
+    + dV_acc/dp ([NOTES] 4), with the net inflows ``q_hp``, ``q_lp``. Returns (V_acc,HP, V_acc,LP,
+    dp_HP/dt, dp_LP/dt)."""
+    atm = p[ATMOSPHERIC_PRESSURE]
     vol_h, c_h = _accumulator(ph, p[HP_CAPACITY], p[HP_GAS_VOLUME], p[HP_PRECHARGE], p[GAS_EXPONENT], atm)
     vol_l, c_l = _accumulator(pl, p[LP_CAPACITY], p[LP_GAS_VOLUME], p[LP_PRECHARGE], p[GAS_EXPONENT], atm)
-    dph = (q_ah + q_bh - q_pa - q_pb) / (p[HP_LINE_VOLUME] / e_h + c_h)
-    dpl = (q_at + q_bt - q_la - q_lb) / (p[LP_LINE_VOLUME] / e_l + c_l)
+    dph = q_hp / (p[HP_LINE_VOLUME] / e_h + c_h)
+    dpl = q_lp / (p[LP_LINE_VOLUME] / e_l + c_l)
+    return vol_h, vol_l, dph, dpl
 
-    # P controller on the measured supporting force ([PTMC07] Eq. 17 with G_R = K_R), spool as a
-    # second-order system with the command saturated at the full opening. With a schedule the gain
-    # is K mu_ref / mu_hat: the loop gain grows with mu (G = 2 mu A_BA / i_L, [PTMC07] Fig. 2), so
-    # this holds it. mu_hat is estimated from the measured pressures alone (Eq. 1, 2: F_Sup i_L =
-    # 2 mu F_N, with F_N from the actuator pressures and the spring force at contact), clipped to the
-    # schedule's range and filtered (first order); before contact (estimated F_N below 5 % of the
-    # reference's) the filter holds its value.
+
+@cached_njit(inline="always")
+def _controller(p, mu_filtered, hydraulic_force, p1, p2, yv, yd):
+    """The P controller on the measured supporting force and the spool it drives.
+
+    [PTMC07] Eq. 17 with G_R = K_R, the spool as a second-order system with the command saturated
+    at the full opening. With a schedule the gain is K mu_ref / mu_hat: the loop gain grows with
+    mu (G = 2 mu A_BA / i_L, [PTMC07] Fig. 2), so this holds it. mu_hat is estimated from the
+    measured pressures alone (Eq. 1, 2: F_Sup i_L = 2 mu F_N, with F_N from the actuator pressures
+    and the spring force at contact), clipped to the schedule's range and filtered (first order);
+    before contact (estimated F_N below 5 % of the reference's) the filter holds its value.
+    Returns (gain, mu_hat, its filter's rate, command, spool acceleration)."""
+    a1, a2 = p[ACT_AREA_BORE], p[ACT_AREA_RING]
     gain = p[GAIN]
     dmu = 0.0
     mu_hat = np.nan
     if p[SCHEDULE_MU_REF] > 0.0:
-        mu_f = min(max(y[MU_F], p[SCHEDULE_MU_MIN]), p[SCHEDULE_MU_MAX])
+        mu_f = min(max(mu_filtered, p[SCHEDULE_MU_MIN]), p[SCHEDULE_MU_MAX])
         normal_est = p1 * a1 - p2 * a2 + p[ACT_SPRING_FORCE] - p[ACT_SPRING_RATE] * p[CLEARANCE]
         if normal_est > 0.05 * p[REFERENCE] * p[GEAR_RATIO] / (2.0 * p[SCHEDULE_MU_REF]):
             mu_hat = min(
                 max(hydraulic_force * p[GEAR_RATIO] / (2.0 * normal_est), p[SCHEDULE_MU_MIN]),
                 p[SCHEDULE_MU_MAX],
             )
-            dmu = (mu_hat - y[MU_F]) / p[SCHEDULE_FILTER]
+            dmu = (mu_hat - mu_filtered) / p[SCHEDULE_FILTER]
         gain = p[GAIN] * p[SCHEDULE_MU_REF] / mu_f
         mu_hat = mu_f
     if np.isnan(p[OPEN_LOOP_OPENING]):
@@ -531,6 +489,39 @@ def _brake(t, y, p, sliding, temperature, dydt, sig):
     else:
         command = p[OPEN_LOOP_OPENING]
     spool_acc = p[VALVE_OMEGA] ** 2 * (command - yv) - 2.0 * p[VALVE_DAMPING] * p[VALVE_OMEGA] * yd
+    return gain, mu_hat, dmu, command, spool_acc
+
+
+@cached_njit
+def _brake(t, y, p, sliding, temperature, dydt, sig):
+    """Rates of the 15 brake states into ``dydt`` and the signals into ``sig``.
+
+    ``sliding`` is the pads' sliding speed [m/s] (the parameter's, or the vehicle's at a stop);
+    ``temperature`` the friction-surface temperature [K] that fades mu (the initial disc
+    temperature for a step response; fade is off unless fade_rate > 0). The chain of
+    :mod:`sehb_cli.model.brake`, one part per function above.
+    """
+    xs, vs, pa, pb, ph, pl = y[X_S], y[V_S], y[P_A], y[P_B], y[P_HP], y[P_LP]
+    yv, yd, xa, va, p1, p2 = y[Y_V], y[Y_D], y[X_A], y[V_A], y[P_1], y[P_2]
+    zs, za = y[Z_S], y[Z_A]
+    e0, air, atm = p[BULK_MODULUS], p[AIR_CONTENT], p[ATMOSPHERIC_PRESSURE]
+    e_a = _modulus(pa, e0, air, atm)
+    e_b = _modulus(pb, e0, air, atm)
+    e_h = _modulus(ph, e0, air, atm)
+    e_l = _modulus(pl, e0, air, atm)
+    e_1 = _modulus(p1, e0, air, atm)
+    e_2 = _modulus(p2, e0, air, atm)
+
+    normal, mu, friction = _pad_friction(p, xa, va, sliding, temperature)
+    drive = friction / p[GEAR_RATIO]  # [PTMC07] Eq. 2: F_Sup = F_brake / i_L
+    hydraulic_force, seal_s, dzs, spring_s, stop_s, acc_s = _support_piston(p, xs, vs, zs, pa, pb, drive)
+    q_ah, q_bh, q_la, q_lb, dpa, dpb = _support_chambers(p, xs, vs, pa, pb, ph, pl, e_a, e_b)
+    opening, q_pa, q_bt, q_pb, q_at = _valve(p, yv, ph, pl, p1, p2)
+    dp1, dp2, seal_a, dza, stop_a, acc_a = _actuator(
+        p, xa, va, za, p1, p2, e_1, e_2, q_pa, q_at, q_pb, q_bt, normal
+    )
+    vol_h, vol_l, dph, dpl = _lines(p, ph, pl, e_h, e_l, q_ah + q_bh - q_pa - q_pb, q_at + q_bt - q_la - q_lb)
+    gain, mu_hat, dmu, command, spool_acc = _controller(p, y[MU_F], hydraulic_force, p1, p2, yv, yd)
 
     dydt[X_S] = vs
     dydt[V_S] = acc_s
@@ -676,27 +667,35 @@ def stop_rates(t, y, p, dydt, sig):
 
 
 @cached_njit
-def evaluate_many(ys, ps, rates, signals, stop):
-    """Rates and signals of many states (rows of ys), row i at parameters ps[i] (or ps[0] if ps has
-    one row): the brake alone, or with ``stop`` the brake on the vehicle."""
+def brake_many(ys, ps, rates, signals):
+    """Rates and signals of the brake alone at many states (rows of ys), row i at parameters
+    ps[i] (or ps[0] if ps has one row)."""
     for i in range(ys.shape[0]):
-        p = ps[i if ps.shape[0] > 1 else 0]
-        if stop:
-            stop_rates(0.0, ys[i], p, rates[i], signals[i])
-        else:
-            brake_rates(0.0, ys[i], p, rates[i], signals[i])
+        brake_rates(0.0, ys[i], ps[i if ps.shape[0] > 1 else 0], rates[i], signals[i])
+
+
+@cached_njit
+def stop_many(ys, ps, rates, signals):
+    """As :func:`brake_many` for the brake on the vehicle (:func:`stop_rates`)."""
+    for i in range(ys.shape[0]):
+        stop_rates(0.0, ys[i], ps[i if ps.shape[0] > 1 else 0], rates[i], signals[i])
+
+
+def evaluate_many(ys, ps, rates, signals, stop):
+    """:func:`stop_many` with ``stop``, else :func:`brake_many` (each compiled where first used)."""
+    (stop_many if stop else brake_many)(ys, ps, rates, signals)
 
 
 # --- C callbacks for the compiled integrator ------------------------------------------------------
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def brake_rhs(t, y, n, p, dydt):
     sig = np.empty(N_SIGNALS)
     brake_rates(t, carray(y, n), carray(p, N_PARAMS), carray(dydt, n), sig)
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def stop_rhs(t, y, n, p, dydt):
     sig = np.empty(N_STOP_SIGNALS)
     stop_rates(t, carray(y, n), carray(p, N_PARAMS), carray(dydt, n), sig)
@@ -727,7 +726,7 @@ STEP_EVENTS = ("contact", "breakaway", "accumulator_on_block", "first_force")
 """
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def step_events(t, y_ptr, n, p_ptr, out_ptr):
     y = carray(y_ptr, n)
     p = carray(p_ptr, N_PARAMS)
@@ -750,7 +749,7 @@ def step_events(t, y_ptr, n, p_ptr, out_ptr):
     out[3] = y[P_A] * p[AREA_A] - y[P_B] * p[AREA_B] - FIRST_FORCE_FRACTION * p[REFERENCE]
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def stop_events(t, y_ptr, n, p_ptr, out_ptr):
     y = carray(y_ptr, n)
     out = carray(out_ptr, 1)
@@ -772,20 +771,19 @@ def duty_states(cells: int = DISC_CELLS) -> tuple[str, ...]:
 DUTY_STATES = duty_states()
 """States of a duty phase with the default conduction grid."""
 N_DUTY_STATES = len(DUTY_STATES)
-DUTY_NAMES = (
-    "duty_brake",
-    "duty_force",
-    "duty_normal_force",
-    "duty_mu_required",
-    "duty_distance_end",
-    "duty_vehicle",
-)
+_DUTY_DECLARED: list[str] = []
+D_BRAKE = _parameter("duty_brake", _DUTY_DECLARED, N_PARAMS)
+D_FORCE = _parameter("duty_force", _DUTY_DECLARED, N_PARAMS)
+D_NORMAL = _parameter("duty_normal_force", _DUTY_DECLARED, N_PARAMS)
+D_MU_REQUIRED = _parameter("duty_mu_required", _DUTY_DECLARED, N_PARAMS)
+D_DISTANCE_END = _parameter("duty_distance_end", _DUTY_DECLARED, N_PARAMS)
+D_VEHICLE = _parameter("duty_vehicle", _DUTY_DECLARED, N_PARAMS)
+DUTY_NAMES = tuple(_DUTY_DECLARED)
 """Parameters of a duty phase, appended to the brake's vector (:data:`P_NAMES`): which brake acts
 (BRAKE_*), the SEHB's friction-force reference [N], the conventional calliper's normal force [N],
 the SEHB's self-energisation limit mu_required (Eq. 1) [-], the distance at which the phase ends
 [m], and how the vehicle moves (VEHICLE_*)."""
 N_DUTY_PARAMS = N_PARAMS + len(DUTY_NAMES)
-D_BRAKE, D_FORCE, D_NORMAL, D_MU_REQUIRED, D_DISTANCE_END, D_VEHICLE = range(N_PARAMS, N_DUTY_PARAMS)
 BRAKE_RELEASED, BRAKE_SEHB, BRAKE_CONVENTIONAL = 0.0, 1.0, 2.0
 VEHICLE_FREE, VEHICLE_SPEED_HELD, VEHICLE_STANDSTILL = 0.0, 1.0, 2.0
 DUTY_SIGNALS = (
@@ -872,13 +870,13 @@ def duty_signals_many(ys, p, out):
         duty_rates(0.0, ys[i], p, dydt, out[i])
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def duty_rhs(t, y, n, p, dydt):
     sig = np.empty(N_DUTY_SIGNALS)
     duty_rates(t, carray(y, n), carray(p, N_DUTY_PARAMS), carray(dydt, n), sig)
 
 
-@cached_cfunc(RHS_SIGNATURE)
+@lazy_cfunc(RHS_SIGNATURE)
 def duty_events(t, y_ptr, n, p_ptr, out_ptr):
     """The vehicle reaches v_stop (falling), the phase's end distance (rising)."""
     y = carray(y_ptr, n)
@@ -886,3 +884,27 @@ def duty_events(t, y_ptr, n, p_ptr, out_ptr):
     out = carray(out_ptr, 2)
     out[0] = y[0] - STOP_SPEED
     out[1] = y[1] - p[D_DISTANCE_END]
+
+
+CALLBACKS = (brake_rhs, step_events, stop_rhs, stop_events, duty_rhs, duty_events)
+"""The model's C callbacks for the compiled integrator, each made where first used
+(:class:`sehb_cli.jit.LazyCFunc`): a step response makes the brake's, a stop the stop's, a duty
+the duty's."""
+
+
+def compile_all() -> None:
+    """Make every part of the model now (compiled, or loaded from numba's cache): its callbacks
+    and its evaluators along states. For a command about to start worker processes, so that the
+    workers load the parts instead of each compiling them."""
+    for callback in CALLBACKS:
+        callback.cfunc()
+    brake_many(
+        np.zeros((1, N_STATES)), np.ones((1, N_PARAMS)), np.zeros((1, N_STATES)), np.zeros((1, N_SIGNALS))
+    )
+    stop_many(
+        np.zeros((1, N_STOP_STATES)),
+        np.ones((1, N_PARAMS)),
+        np.zeros((1, N_STOP_STATES)),
+        np.zeros((1, N_STOP_SIGNALS)),
+    )
+    duty_signals_many(np.zeros((1, N_DUTY_STATES)), np.ones(N_DUTY_PARAMS), np.zeros((1, N_DUTY_SIGNALS)))
