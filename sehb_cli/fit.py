@@ -468,6 +468,16 @@ def _identified(
     return results, corr, notices
 
 
+def _names(parameters: Sequence[Parameter]) -> list[str]:
+    """The names of the parameters to fit: at least one, none twice."""
+    if not parameters:
+        raise SpecError("--param: no parameter to fit; name at least one spec field", field="--param")
+    names = [p.name for p in parameters]
+    if len(set(names)) != len(names):
+        raise SpecError(f"--param: a parameter is named twice ({', '.join(names)})", field="--param")
+    return names
+
+
 def fit(
     spec: Spec,
     parameters: Sequence[Parameter],
@@ -484,11 +494,7 @@ def fit(
 
     from sehb_cli.resolved import Design
 
-    if not parameters:
-        raise SpecError("--param: no parameter to fit; name at least one spec field", field="--param")
-    names = [p.name for p in parameters]
-    if len(set(names)) != len(names):
-        raise SpecError(f"--param: a parameter is named twice ({', '.join(names)})", field="--param")
+    names = _names(parameters)
     begin = time.perf_counter()
     spec = Design.of(spec).spec
     evaluator = Evaluator(spec, parameters, data, rtol)

@@ -741,11 +741,14 @@ def batch_metrics(specs: list[Spec], options: StepOptions, params: BrakeParamete
 
 
 def warm_up(spec: Spec | Design) -> None:
-    """Compile (or load from numba's cache) every part of the compiled core up front: a short step
-    of ``spec``, alone and as a batch, and the linearisation (the commands compile each part where
-    they first need it; this is for an installation that compiles all at once). The integrator's
-    signature does not depend on the problem (a C callback's address), so this covers the stop and
-    the duty too."""
+    """Compile (or load from numba's cache) every part of the compiled core up front: every
+    callback and evaluator of the model (the step's, the stop's, the duty's:
+    :func:`sehb_cli.model.core.compile_all`), a short step of ``spec``, alone and as a batch, and
+    the linearisation. The commands compile each part where they first need it; this is for a
+    command about to start worker processes, and for an installation that compiles all at once.
+    The integrator's signature does not depend on the problem (a C callback's address), so the
+    one integrator serves the stop and the duty too."""
+    core.compile_all()
     options = StepOptions(step=1000.0, t_end=0.01)
     spec = Design.of(spec)
     response = step_response(spec, options)

@@ -22,7 +22,7 @@ then as a function of the speed (the train passes through the same speeds as the
 at its own pace). The SEHB controls its force to the reference whatever the speed trajectory, so
 the history hardly depends on how the train decelerates; the friction coefficient's residual
 influence is taken from constant-mu stops of the same vehicle on a grid of mu
-(:func:`force_ratio`). Coupling every vehicle's full 19-state model into one integration would
+(:func:`force_ratio`). Coupling every vehicle's full 20-state stop model into one integration would
 cost a stiff solve per vehicle and sample.
 
 Sources:

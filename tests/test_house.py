@@ -45,9 +45,6 @@ def test_the_command_line_is_thin():
         assert not top & {"numpy", "scipy", "numba", "pint", "pydantic"}, (path.name, top)
 
 
-@pytest.mark.xfail(
-    reason="sizing.size, ode.compiled.integrate and model.core._brake are being split", strict=False
-)
 def test_no_function_is_over_the_limit():
     long = [f"{name} ({lines} lines)" for lines, name in _functions() if lines > FUNCTION_LIMIT]
     assert not long, long

@@ -100,10 +100,10 @@ def watch_compiles() -> None:
 
     def first() -> None:
         if notice is not None:
-            sys.stderr.write("compiling the model (about 20 s on 2 cores)\n")
+            sys.stderr.write("compiling the model (the part this command runs, about 10 s on 2 cores)\n")
         else:
             sys.stderr.write(
-                "compiling the model, once (about 20 s on 2 cores; later runs load it from the cache)\n"
+                "compiling the model, once (the part this command runs, about 10 s on 2 cores)\n"
             )
         sys.stderr.flush()
 
