@@ -123,12 +123,37 @@ def _shared_runs(tmp_path_factory):
     _SHARED.clear()
 
 
+def run_in_process(argv: list[str], cwd: Path | None = None) -> Run:
+    """``sehb ARGV`` in this process (typer's runner): the same command group, error contract and
+    exit codes as the console script, without the start of a new interpreter and the load of the
+    compiled core each time (about 1.2 s of CPU a run)."""
+    from typer.testing import CliRunner
+
+    from sehb_cli.cli import app
+
+    before = Path.cwd()
+    if cwd is not None:
+        os.chdir(cwd)
+    try:
+        result = CliRunner().invoke(app, argv)
+    finally:
+        os.chdir(before)
+    if result.exception is not None and not isinstance(result.exception, SystemExit):
+        raise result.exception  # the command group let an exception through: a bug, shown in full
+    return Run(result.exit_code, result.stdout, result.stderr)
+
+
 @pytest.fixture
 def sehb():
-    """Run ``python -m sehb_cli ARGS`` in a subprocess, as a user's shell would."""
+    """Run ``sehb ARGS`` as a user would: in this process through the command group (default), or
+    with ``process=True`` as ``python -m sehb_cli ARGS`` in a subprocess, where what is tested
+    needs an interpreter of its own (its start-up, its environment, its first compile)."""
 
-    def run(*args: str, cwd: Path | None = None, timeout: float = 120) -> Run:
-        proc = run_sehb([str(a) for a in args], cwd=cwd, timeout=timeout)
+    def run(*args: str, cwd: Path | None = None, timeout: float = 120, process: bool = False) -> Run:
+        argv = [str(a) for a in args]
+        if not process:
+            return run_in_process(argv, cwd)
+        proc = run_sehb(argv, cwd=cwd, timeout=timeout)
         return Run(proc.returncode, proc.stdout, proc.stderr)
 
     return run
