@@ -219,3 +219,46 @@ def printed():
     from sehb_cli.sizing import size
 
     return size(printed_spec())
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _stability_once_per_design():
+    """``stability.check`` of the same design with the same arguments computed once per test
+    process and handed to every later caller (a copy, with its progress lines told again): the
+    verification on the nonlinear model takes some 10 s a design, and the gate, check-stability,
+    tune and the docs' outputs ask it of the same few designs. A test that replaces
+    ``stability.check`` replaces this too."""
+    import copy
+    import json
+
+    from sehb_cli import stability
+    from sehb_cli.resolved import Design
+
+    original = stability.check
+    done: dict[tuple, tuple] = {}
+
+    def check(spec, gain=None, numerical=True, seal=True, progress=None):
+        design = Design.of(spec)
+        # what the check reads: the spec but for the gate's labels of its known failures and the
+        # provenance of fitted values, which no computation reads
+        data = design.spec.model_dump(mode="json", exclude={"calibration": True})
+        data["requirements"].pop("known_failures", None)
+        key = (json.dumps(data, sort_keys=True), gain, numerical, seal)
+        if key not in done:
+            said: list[str] = []
+
+            def tell(text: str) -> None:
+                said.append(text)
+                if progress is not None:
+                    progress(text)
+
+            done[key] = (original(design, gain, numerical, seal, tell), said)
+            return copy.deepcopy(done[key][0])
+        result, said = done[key]
+        for text in said if progress is not None else ():
+            progress(text)
+        return copy.deepcopy(result)
+
+    stability.check = check
+    yield
+    stability.check = original

@@ -110,6 +110,7 @@ def test_every_config_and_example_is_plausible(path):
 # -- no exit 4, no warnings ---------------------------------------------------------------------
 
 
+@pytest.mark.xdist_group("metro-stability")  # one worker checks the metro car once (conftest)
 def test_heavy_spec_beside_a_good_one_still_reports_the_good_one(write):
     bad = spec_with(write, 'mass = "13.6 t"', "mass = 1e308", "heavy.toml")
     result = invoke("check", bad, METRO, "--json")

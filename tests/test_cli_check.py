@@ -6,6 +6,7 @@ import json
 import shutil
 import xml.etree.ElementTree as ET
 
+import pytest
 from conftest import ROOT
 
 from sehb_cli.errors import ExitCode
@@ -14,6 +15,7 @@ METRO = ROOT / "configs" / "metro-car.toml"
 FAILING = ROOT / "examples" / "light-rail-chosen-cylinders.toml"
 
 
+@pytest.mark.xdist_group("metro-stability")  # one worker checks the metro car once (conftest)
 def test_invalid_spec_among_valid_ones(sehb, tmp_path):
     """Exit 2 for the invalid spec; the valid designs are still checked and reported."""
     folder = tmp_path / "designs"
@@ -50,6 +52,7 @@ def test_failing_design_names_the_requirement(sehb, tmp_path):
 PROTOTYPE = ROOT / "configs" / "ifas-prototype.toml"
 
 
+@pytest.mark.xdist_group("prototype-stability")  # one worker checks the prototype once (conftest)
 def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     """The calibrated prototype fails accumulator_retraction (a finding of its fitted stiffness
     chain); its spec says so, and the gate accepts it."""
@@ -81,6 +84,7 @@ def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     assert "1 of 1 designs pass (1 with known failures), 0 fail" in text
 
 
+@pytest.mark.xdist_group("metro-stability")  # one worker checks the metro car once (conftest)
 def test_known_failures_stay_true(sehb, tmp_path):
     """A known failure that passes fails the gate; a name that is not a requirement is a spec error."""
     import re

@@ -3,6 +3,7 @@ and headings that exist, the documented plausible ranges equal to the code's."""
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
 import tomllib
@@ -133,15 +134,43 @@ def _regenerate():
 def _generated_blocks(expensive: bool):
     regenerate = _regenerate()
     return [
-        pytest.param(b, id=f"{b.page.name}:{b.label}")
+        pytest.param(
+            b,
+            id=f"{b.page.name}:{b.label}",
+            # the README's finding checks the prototype's stability: on the worker that has it (conftest)
+            marks=[pytest.mark.xdist_group("prototype-stability")] if b.label == "prototype-finding" else [],
+        )
         for page in regenerate.PAGES
         for b in regenerate.blocks(page)
         if b.expensive == expensive
     ]
 
 
-def _check_current(block):
+def _in_process(args: list[str]) -> tuple[int, str]:
+    """docs/regenerate.py's ``run`` in this process: the same command group, with stdout piped
+    as it pipes it (no COLUMNS, no colour, CI set)."""
+    from conftest import run_in_process
+
+    saved = {k: os.environ.get(k) for k in ("COLUMNS", "LINES", "FORCE_COLOR", "NO_COLOR", "CI")}
+    for name in ("COLUMNS", "LINES", "FORCE_COLOR"):
+        os.environ.pop(name, None)
+    os.environ.update(NO_COLOR="1", CI="1")
+    try:
+        result = run_in_process(args, ROOT)
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+    if result.code >= 2:
+        raise RuntimeError(f"sehb {' '.join(args)}: exit {result.code}: {result.err.strip()}")
+    return result.code, result.out
+
+
+def _check_current(block, monkeypatch):
     regenerate = _regenerate()
+    monkeypatch.setattr(regenerate, "run", _in_process)
     fresh = block.fresh()
     assert regenerate.comparable(fresh) == regenerate.comparable(block.current), (
         f"{block.page.name}: {block.label} is stale; run python docs/regenerate.py"
@@ -149,15 +178,15 @@ def _check_current(block):
 
 
 @pytest.mark.parametrize("block", _generated_blocks(expensive=False))
-def test_printed_outputs_are_what_the_tool_prints(block):
+def test_printed_outputs_are_what_the_tool_prints(block, monkeypatch):
     """Every output and passage the docs print from a command (docs/regenerate.py writes them)."""
-    _check_current(block)
+    _check_current(block, monkeypatch)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("block", _generated_blocks(expensive=True))
-def test_printed_outputs_of_the_long_commands_are_current(block):
-    _check_current(block)
+def test_printed_outputs_of_the_long_commands_are_current(block, monkeypatch):
+    _check_current(block, monkeypatch)
 
 
 def test_the_comparison_ignores_wall_times_only():

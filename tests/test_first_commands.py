@@ -9,7 +9,7 @@ import shlex
 import subprocess
 
 import pytest
-from conftest import ROOT, run_sehb
+from conftest import ROOT, run_in_process, run_sehb
 
 EXPENSIVE = ("tune", "design")
 
@@ -28,19 +28,39 @@ def params() -> list:
             args,
             id=" ".join(args),
             # the gate over configs/ runs in CI after the suite anyway (.ci/run); its width: test_terminal
-            marks=[pytest.mark.slow] if args[0] in EXPENSIVE or args[:2] == ["check", "configs/"] else [],
+            marks=[pytest.mark.slow]
+            if args[0] in EXPENSIVE or args[:2] == ["check", "configs/"]
+            else [pytest.mark.xdist_group("prototype-stability")]  # the prototype checked once (conftest)
+            if args == ["check-stability"]
+            else [pytest.mark.xdist_group("minimal-stability")]  # as the test below, on its worker
+            if args == ["check", "examples/metro-car-minimal.toml"]
+            else [],
         )
         for args in first_commands()
     ]
 
 
-def piped(args: list[str], tmp_path, columns: str | None = None) -> subprocess.CompletedProcess:
-    """``sehb ARGS`` from the repository root with stdout and stderr piped; outputs into tmp_path."""
+def piped(
+    args: list[str], tmp_path, columns: str | None = None, process: bool = False
+) -> subprocess.CompletedProcess:
+    """``sehb ARGS`` from the repository root with stdout and stderr piped; outputs into tmp_path.
+    In this process through the command group (its stdout is a pipe there too), or with
+    ``process`` as a shell runs it."""
     args = [str(tmp_path / a) if i and args[i - 1] in ("-o", "--output") else a for i, a in enumerate(args)]
     env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
     if columns is not None:
         env["COLUMNS"] = columns
-    return run_sehb(args, cwd=ROOT, env=env, timeout=1800)
+    if process:
+        return run_sehb(args, cwd=ROOT, env=env, timeout=1800)
+    saved = dict(os.environ)
+    os.environ.clear()
+    os.environ.update(env)
+    try:
+        run = run_in_process(args, ROOT)
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+    return subprocess.CompletedProcess(args, run.code, run.out, run.err)
 
 
 def test_the_first_commands_are_the_readme_s():
@@ -59,10 +79,11 @@ def test_no_line_of_a_first_command_is_over_80_columns(args, tmp_path):
 
 
 def test_columns_widens_a_pipe(tmp_path):
-    wide = piped(["size", "examples/metro-car-minimal.toml"], tmp_path, columns="140")
+    wide = piped(["size", "examples/metro-car-minimal.toml"], tmp_path, columns="140", process=True)
     assert max(len(line) for line in wide.stdout.splitlines()) > 80
 
 
+@pytest.mark.xdist_group("minimal-stability")  # the example checked once (conftest)
 def test_the_minimal_example_passes_the_gate_and_the_readme_says_what_simulate_does(tmp_path):
     """The README's finding, as the commands give it: the minimal example passes `sehb check`; the
     README says whether the prototype's step at the paper's gain exits 1 (its sentence is

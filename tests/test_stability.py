@@ -147,6 +147,7 @@ def test_linear_loop_below_the_lower_bound_drifts_away():
     assert g * above.y[-1, 0] == pytest.approx(100.0 / (1 - point.pole / (b * g * gain)), rel=0.05)
 
 
+@pytest.mark.xdist_group("prototype-stability")  # one worker checks the prototype once (conftest)
 def test_prototype_gain_is_below_the_bound_once_calibrated():
     """Finding (regression values) on the prototype calibrated to Fig. 10: the paper's 0.9e-3 /N lies
     inside the verified interval with a margin of about 3.3; every state-dependent point was

@@ -59,6 +59,7 @@ def test_tables_fit_without_cutting_numbers(narrow):
     assert rows and re.search(r"\d+(\.\d+)?\s+\d+(\.\d+)?", rows[0])
 
 
+@pytest.mark.xdist_group("metro-stability")  # one worker checks the metro car once (conftest)
 def test_gate_fits_80_columns(narrow):
     lines = narrow(80, "check", str(METRO))
     assert any("pass" in line for line in lines)
