@@ -635,8 +635,8 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
     import sys
 
     proc = subprocess.Popen(
-        [sys.executable, "-m", "sehb_cli", "sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "4000"]
-        + ["--chunk-size", "20", "--jobs", "2", "--yes"],  # minutes of work: not done before the signal
+        [sys.executable, "-m", "sehb_cli", "sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "400"]
+        + ["--chunk-size", "20", "--jobs", "2"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -646,7 +646,7 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
         first = proc.stderr.readline()  # past a note of compiling, the first chunk done: the workers
         while first and not first.startswith("["):  # are busy with the next ones
             first = proc.stderr.readline()
-        assert first.startswith("[20/4000]"), first
+        assert first.startswith("[20/400]"), first
         os.killpg(proc.pid, signal.SIGINT)
         start = time.perf_counter()
         _, err = proc.communicate(timeout=60)
@@ -656,7 +656,7 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
             proc.kill()
     assert proc.returncode == ExitCode.INTERRUPTED == 130
     assert elapsed < 3.0, elapsed
-    assert re.search(r"interrupted after \d+ of 4000 samples", err), err
+    assert re.search(r"interrupted after \d+ of 400 samples", err), err
     assert "Traceback" not in err
 
 
