@@ -641,6 +641,9 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        # as a terminal starts it: a suite started in the background of a shell without job control
+        # inherits SIGINT ignored, and the sweep would rightly ignore it too
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         first = proc.stderr.readline()  # past a note of compiling, the first chunk done: the workers

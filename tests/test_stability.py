@@ -20,6 +20,10 @@ from sehb_cli.simulate import OSCILLATION_THRESHOLD, StepOptions, step_response
 from sehb_cli.sizing import resolve
 from sehb_cli.stability import REDUCED_MODEL_HOLDS, analyse_point, check, numerical_poles
 
+# one worker runs this module: its fixtures check each design once, and the prototype's check
+# is shared with the other tests of the group (conftest)
+pytestmark = pytest.mark.xdist_group("prototype-stability")
+
 SPEC = printed_spec()
 """The prototype as printed (conftest.PRINTED): the stiff chain and the printed valve, where the
 paper's gain hunts; the mechanisms of the verification are held on it. The calibrated prototype's
@@ -147,7 +151,6 @@ def test_linear_loop_below_the_lower_bound_drifts_away():
     assert g * above.y[-1, 0] == pytest.approx(100.0 / (1 - point.pole / (b * g * gain)), rel=0.05)
 
 
-@pytest.mark.xdist_group("prototype-stability")  # one worker checks the prototype once (conftest)
 def test_prototype_gain_is_below_the_bound_once_calibrated():
     """Finding (regression values) on the prototype calibrated to Fig. 10: the paper's 0.9e-3 /N lies
     inside the verified interval with a margin of about 3.3; every state-dependent point was
