@@ -221,12 +221,12 @@ def printed():
     return size(printed_spec())
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _stability_once_per_design():
+def _stability_once_per_design() -> None:
     """``stability.check`` of the same design with the same arguments computed once per test
     process and handed to every later caller (a copy, with its progress lines told again): the
     verification on the nonlinear model takes some 10 s a design, and the gate, check-stability,
-    tune and the docs' outputs ask it of the same few designs. A test that replaces
+    tune, the docs' outputs and the stability tests ask it of the same few designs. Installed as
+    this file is imported, before the test modules import ``check``; a test that replaces
     ``stability.check`` replaces this too."""
     import copy
     import json
@@ -259,6 +259,8 @@ def _stability_once_per_design():
             progress(text)
         return copy.deepcopy(result)
 
+    check.__doc__ = original.__doc__
     stability.check = check
-    yield
-    stability.check = original
+
+
+_stability_once_per_design()
