@@ -662,8 +662,22 @@ def _abandon(pool: Any) -> None:
     manager = getattr(pool, "_executor_manager_thread", None)
     if manager is not None:
         manager.join(timeout=1.0)
-        if not manager.is_alive():  # done: nothing left to wake at exit
-            getattr(cfp, "_threads_wakeups", {}).pop(manager, None)
+        # alive or not: its workers are gone, so it ends by itself (it waits on their sentinels), and
+        # the interpreter joins it at exit; on a loaded machine it may still be closing that pipe
+        getattr(cfp, "_threads_wakeups", {}).pop(manager, None)
+
+
+def start_worker(threads: int) -> None:
+    """Initializer of a local worker process: the batch's threads limited (``jobs`` x threads
+    within the cores), and SIGINT ignored. Ctrl-C signals the terminal's whole process group; the
+    parent stops the workers itself (:func:`_abandon`), where a worker of its own would print a
+    KeyboardInterrupt traceback from wherever it was waiting."""
+    import signal
+
+    from sehb_cli.ode.compiled import limit_threads
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    limit_threads(threads)
 
 
 def execute(
@@ -716,11 +730,9 @@ def execute(
         from concurrent.futures import ProcessPoolExecutor
         from concurrent.futures import as_completed as completed
 
-        from sehb_cli.ode.compiled import limit_threads
-
         workers = min(jobs, len(chunk_list))
         threads = max(1, (os.cpu_count() or 1) // workers)
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=limit_threads, initargs=(threads,))
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=start_worker, initargs=(threads,))
         try:
             pending = {pool.submit(work, c): c for c in chunk_list}
             for future in completed(pending):

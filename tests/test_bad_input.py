@@ -660,7 +660,10 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
     assert proc.returncode == ExitCode.INTERRUPTED == 130
     assert elapsed < 3.0, elapsed
     assert re.search(r"interrupted after \d+ of 400 samples", err), err
-    assert "Traceback" not in err
+    # neither the workers (SIGINT reaches the whole group: they ignore it, the parent stops them)
+    # nor the interpreter's exit (the pool's wake-up pipe, closed) print a traceback; on a loaded
+    # machine both did, one run in three
+    assert "Traceback" not in err and "Exception ignored" not in err, err
 
 
 @pytest.mark.parametrize("value", ["uniform(10 kg/s, 20 t)", "values(10 furlongs)"])

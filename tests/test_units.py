@@ -147,7 +147,8 @@ def test_pint_is_imported_without_dask():
 
 def test_size_and_help_import_neither_numba_nor_dask_nor_pint():
     """``sehb size`` on the prototype and ``sehb --help``, in a fresh interpreter: none of the heavy
-    imports (numba for the compiled core, scipy, pint, dask) is loaded."""
+    imports (numba for the compiled core, scipy, pint, dask, and numpy itself: the sizing is
+    arithmetic on floats, and numpy's import is 0.1 s of a 0.33 s command) is loaded."""
     for argv in (["size", "--json"], ["--help"], ["size", "configs/metro-car.toml"]):
         code = (
             "import sys\n"
@@ -155,7 +156,7 @@ def test_size_and_help_import_neither_numba_nor_dask_nor_pint():
             "from sehb_cli.cli import main\n"
             # 1: the calibrated prototype's sizing declares a failing check (a finding)
             "try:\n    main()\nexcept SystemExit as exc:\n    assert exc.code in (0, 1), exc.code\n"
-            "heavy = {'numba', 'llvmlite', 'dask', 'pint', 'scipy'}\n"
+            "heavy = {'numba', 'llvmlite', 'dask', 'pint', 'scipy', 'numpy'}\n"
             "print(sorted({m.split('.')[0] for m in sys.modules} & heavy), file=sys.stderr)\n"
         )
         run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)

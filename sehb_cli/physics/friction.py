@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 from dataclasses import astuple, dataclass
 
-import numpy as np
 
 LN10 = math.log(10.0)
 
@@ -50,9 +49,6 @@ def mu_state_dependent(pressure, speed, c_a, c_b, e_b, p0, v0, p_min, p_max, mu_
     # differs from [NOTES] 2: at high sliding speed the Hermite cubic dips below mu_zero
     # (0.281 at 1 bar, 17.75 m/s); floored so that the paper's "minimum friction value" holds
     return max(cubic, mu_zero)
-
-
-_mu_array = np.vectorize(mu_state_dependent, otypes=[float])
 
 
 @dataclass(frozen=True)
@@ -94,12 +90,20 @@ class FrictionModel:
         """Friction coefficient at pad surface pressure [Pa] and sliding speed [m/s], [-].
 
         Floats give a float; arrays broadcast."""
+        if isinstance(pressure, (int, float)) and isinstance(speed, (int, float)):
+            return mu_state_dependent(float(pressure), float(speed), *self.coefficients())
+        import numpy as np  # here, not at import: the sizing calls this with floats only
+
         if np.ndim(pressure) == 0 and np.ndim(speed) == 0:
             return mu_state_dependent(float(pressure), float(speed), *self.coefficients())
-        return _mu_array(pressure, speed, *self.coefficients())
+        return np.vectorize(mu_state_dependent, otypes=[float])(pressure, speed, *self.coefficients())
 
     def in_validity(self, pressure) -> bool:
         """True where the pressure lies inside the range the fit was made on."""
+        if isinstance(pressure, (int, float)):
+            return self.pressure_min <= pressure <= self.pressure_max
+        import numpy as np
+
         return bool(
             np.all((np.asarray(pressure) >= self.pressure_min) & (np.asarray(pressure) <= self.pressure_max))
         )

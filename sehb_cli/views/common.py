@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 
-import numpy as np
 from rich import box
 from rich.console import Console
 from rich.table import Table
@@ -179,6 +178,8 @@ def plot_width(console: Console, widest: int = 64, narrowest: int = 24) -> int:
 
 def terminal_plot(t, force, opening, step: float, width: int = 64, height: int = 14) -> Text:
     """Supporting force (#, left axis in kN) and valve opening (., right axis -1..1) over time."""
+    import numpy as np  # here: the views of the sizing import this module and need no numpy
+
     t = np.asarray(t)
     f_max = max(float(np.max(force)), step) * 1.05
     f_min = min(float(np.min(force)), 0.0)
