@@ -13,6 +13,21 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PROTOTYPE = ROOT / "configs" / "ifas-prototype.toml"
 
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The tests marked ``heavy(seconds)`` first, longest first, the rest in file order (a stable
+    sort, the same in every worker). With ``--dist loadgroup`` a worker takes the next unit of this
+    order as it frees up (the groups, largest first, then single tests), so the tests of many
+    seconds are spread between the workers early instead of keeping one of them busy at the end
+    while the other idles. The seconds are a rough measure on 2 cores; they only order the run."""
+
+    def cost(item: pytest.Item) -> float:
+        mark = item.get_closest_marker("heavy")
+        return -(mark.args[0] if mark.args else 1.0) if mark is not None else 0.0
+
+    items.sort(key=cost)
+
+
 MINIMAL = """\
 [vehicle]
 mass = "{mass}"

@@ -625,6 +625,7 @@ def test_check_reports_each_broken_spec_on_stderr_too(tmp_path):
     assert result.stdout.count(": invalid: ") == 2  # the report keeps them
 
 
+@pytest.mark.heavy(2)
 def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
     """Ctrl-C in a terminal signals the whole process group: the sweep stops within a second
     (about 13 s before, waiting for the running chunks), names the samples done, exit 130. The

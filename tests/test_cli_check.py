@@ -41,6 +41,7 @@ def test_invalid_spec_among_valid_ones(sehb, tmp_path):
     assert "[1/2]" in run.err and "[2/2]" in run.err  # plain progress lines when not a terminal
 
 
+@pytest.mark.heavy(6)
 def test_failing_design_names_the_requirement(sehb, tmp_path):
     run = sehb("check", FAILING)
     assert run.code == ExitCode.CHECK_FAILED, run.err

@@ -11,9 +11,10 @@ import sys
 import numpy as np
 import pytest
 from conftest import printed_spec
-from numba import carray, cfunc
+from numba import carray
 
 from sehb_cli.io import load_spec
+from sehb_cli.jit import lazy_cfunc
 from sehb_cli.model.brake import SCALES, BrakeModel
 from sehb_cli.ode import compiled
 from sehb_cli.simulate import StepOptions, step_parameters, step_response
@@ -25,7 +26,7 @@ HUNTING = printed_spec()
 LAMBDA = 1e5
 
 
-@cfunc(compiled.RHS_SIGNATURE)
+@lazy_cfunc(compiled.RHS_SIGNATURE)  # compiled on first use, cached on disk
 def prothero_robinson(t, y_ptr, n, p_ptr, out_ptr):
     """y' = -lambda (y - cos t) - sin t, exact y = cos t from y(0) = 1 (stiff, non-autonomous)."""
     y = carray(y_ptr, n)
@@ -33,7 +34,7 @@ def prothero_robinson(t, y_ptr, n, p_ptr, out_ptr):
     out[0] = -LAMBDA * (y[0] - math.cos(t)) - math.sin(t)
 
 
-@cfunc(compiled.RHS_SIGNATURE)
+@lazy_cfunc(compiled.RHS_SIGNATURE)  # compiled on first use, cached on disk
 def crossing(t, y_ptr, n, p_ptr, out_ptr):
     y = carray(y_ptr, n)
     out = carray(out_ptr, 2)
@@ -69,6 +70,7 @@ def test_non_autonomous_stiff_problem_and_events():
     assert r.nsteps < 500  # a stiff method: an explicit one would need ~1e5 steps at lambda 1e5
 
 
+@pytest.mark.heavy(2)
 def test_assuming_autonomy_on_a_non_autonomous_problem_is_refused_by_accuracy():
     """Told it is autonomous, the method misses f_t and the answer is wrong by far more than rtol."""
     bad = compiled.CompiledProblem(
@@ -179,7 +181,7 @@ def test_first_run_compiles_and_says_so_later_runs_load_the_cache(tmp_path):
 # --- one RODAS4: the compiled loop and the Python class take the same steps ---------------------
 
 
-@cfunc(compiled.RHS_SIGNATURE)
+@lazy_cfunc(compiled.RHS_SIGNATURE)  # compiled on first use, cached on disk
 def robertson(t, y_ptr, n, p_ptr, out_ptr):
     """Robertson's reactions [HW96, Sec. IV.10, Eq. 10.3] with k3 = p[0] (1e4 in the original)."""
     y = carray(y_ptr, n)
@@ -203,7 +205,7 @@ def robertson_py(t, y, k3=1e4):
 PR_STIFF = 1e6
 
 
-@cfunc(compiled.RHS_SIGNATURE)
+@lazy_cfunc(compiled.RHS_SIGNATURE)  # compiled on first use, cached on disk
 def prothero_robinson_sin(t, y_ptr, n, p_ptr, out_ptr):
     """y' = -lambda (y - sin t) + cos t, exact y = sin t from y(0) = 0 [HW96, Sec. IV.15, Eq. 15.1]."""
     y = carray(y_ptr, n)
@@ -309,6 +311,7 @@ def test_the_defaults_are_those_of_the_python_class():
     assert _dense_problem(prothero_robinson_sin, 1).colouring()[0] is problem.colouring()[0]
 
 
+@pytest.mark.heavy(2)
 def test_the_difference_step_is_floored_at_atol_not_at_the_scale():
     """Robertson to 1e11 with scale 1 (as a problem that knows nothing of its magnitudes): y2 at
     8e-14 is perturbed relative to itself, and the end state keeps its digits (a floor at the
@@ -355,7 +358,7 @@ def _radau(k3, t1):
 # --- the compiled batch (what the Python batch solver used to cover) ----------------------------
 
 
-@cfunc(compiled.RHS_SIGNATURE)
+@lazy_cfunc(compiled.RHS_SIGNATURE)  # compiled on first use, cached on disk
 def oscillator(t, y_ptr, n, p_ptr, out_ptr):
     """x'' = -omega^2 x with omega = p[0]: exact x = cos(omega t) from (1, 0)."""
     y = carray(y_ptr, n)
@@ -400,6 +403,7 @@ def test_batch_on_a_stiff_batch_against_radau():
         assert np.allclose(r.y[i, -1], _radau(c, 10.0), rtol=1e-5, atol=1e-12)
 
 
+@pytest.mark.heavy(2)
 def test_batch_robertson_to_1e11_from_its_own_first_step():
     """The batch's first step comes from the problem, not from the span: a short step, no overflow
     or warning, and the same accuracy as one run."""

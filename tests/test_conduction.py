@@ -295,6 +295,7 @@ def test_duty_sparsity_covers_the_disc():
         assert not np.any((dydt != f) & ~sparsity[:, j]), j
 
 
+@pytest.mark.heavy(3)
 def test_coupled_duty_starts_each_stop_from_the_dwell_profile():
     """--coupled: the whole brake's stops begin from the disc's temperatures the dwell leaves (not a
     uniform disc), so the coupled stop and the force source see the same disc."""

@@ -34,6 +34,8 @@ def params() -> list:
             if args == ["check-stability"]
             else [pytest.mark.xdist_group("minimal-stability")]  # as the test below, on its worker
             if args == ["check", "examples/metro-car-minimal.toml"]
+            else [pytest.mark.heavy(4)]  # a fit of its own
+            if args[0] == "fit"
             else [],
         )
         for args in first_commands()

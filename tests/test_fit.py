@@ -43,6 +43,7 @@ def truth():
     return spec, known, step_response(true_spec, StepOptions(step=5000.0))
 
 
+@pytest.mark.heavy(1.5)
 def test_synthetic_data_recover_known_values_within_their_intervals(truth):
     """Regression of the method: 1 % noise on two measured signals, started 1.5 times off."""
     spec, known, response = truth

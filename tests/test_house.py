@@ -108,3 +108,18 @@ def test_a_slow_command_resolves_the_spec_once(monkeypatch, args):
     count, result = _resolves(monkeypatch, *(str(root / a) if "/" in a else a for a in args))
     assert result.exit_code in (0, 1), result.stderr
     assert count == 1, (args, count)
+
+
+def test_a_command_reports_only_what_it_compiled(sehb):
+    """The compile watch is process-wide (numba's events); a command says "compiled in" only for
+    what it compiled itself. In one process, after a command that integrates installed the watch
+    and something else compiled, ``size`` (which compiles nothing) said "compiled in 0.0 s"."""
+    import numba
+
+    from sehb_cli.commands import frame
+
+    frame.watch_compiles()
+    numba.njit(lambda x: x + 1)(1)  # compiled outside any command (not cached: a fresh lambda)
+    assert any(w.compiled for w in frame._COMPILE_WATCH)
+    run = sehb("size", "--json")
+    assert "compiled in" not in run.err and "compiling" not in run.err, run.err

@@ -151,6 +151,7 @@ def test_robertson_against_radau():
     assert ours.nsteps < 300  # an explicit method would need ~1e6 steps here
 
 
+@pytest.mark.heavy(4)
 def test_van_der_pol_stiff():
     mu = 1000.0
 

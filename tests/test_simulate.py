@@ -23,6 +23,7 @@ def prototype_step():
     return step_response(SPEC, StepOptions(step=5000.0))
 
 
+@pytest.mark.heavy(4)
 def test_agrees_with_scipy_radau(prototype_step):
     """Independent reference: scipy's Radau at rtol 1e-10 on the same right-hand side.
 

@@ -121,6 +121,7 @@ def test_stability_sweep_equals_check_stability():
         assert row["gain_margin"] == pytest.approx(min(result.margin_min, result.margin_max))
 
 
+@pytest.mark.heavy(3)
 def test_cli_sweep_reports_and_writes_every_sample(sehb, tmp_path):
     out = tmp_path / "samples.csv"
     args = ["sweep", METRO, "--vary", "mu=uniform(0.3, 0.45)", "--vary", "vehicle.mass=uniform(30 t, 40 t)"]
@@ -160,6 +161,7 @@ def test_cli_sweep_bad_input(sehb, args, message):
     assert message in run.err and "Traceback" not in run.err
 
 
+@pytest.mark.heavy(4)
 def test_dask_cluster_gives_the_local_result(sehb):
     """The same sweep on a local Dask cluster started here: the same chunks, the same numbers."""
     distributed = pytest.importorskip("distributed")

@@ -183,6 +183,7 @@ def test_equivalent_lambda_inverts_the_conversion_model():
 # --- scatter ---------------------------------------------------------------------------------------
 
 
+@pytest.mark.heavy(3)
 def test_regional_train_monte_carlo_sehb_spread_against_conventional():
     """The regional train (four SEHB cars behind a conventional locomotive, 25 per mille descent, ED
     blending): with every vehicle's mu scattering by 10 %, the SEHB train's stopping distance
@@ -198,6 +199,7 @@ def test_regional_train_monte_carlo_sehb_spread_against_conventional():
     assert np.all(np.abs(h.ratio_grid - 1) < 0.01)
 
 
+@pytest.mark.heavy(5)
 def test_monte_carlo_is_the_same_in_any_chunking(write):
     path = train_file(
         write,
@@ -226,6 +228,7 @@ def test_cli_json_has_the_contract_keys(sehb):
     assert 30 < doc["lambda_equivalent"] < 250
 
 
+@pytest.mark.heavy(2)
 def test_cli_report_fits_80_columns(sehb):
     import os
     import subprocess
@@ -282,6 +285,7 @@ def test_spec_refuses_two_brakes_and_a_conventional_without_mass(write):
         train_spec.load(train_file(write, 'speed = "100 km/h"', two))
 
 
+@pytest.mark.heavy(3)
 def test_check_gates_a_train_file_beside_vehicle_files(sehb, write, tmp_path):
     base = (DATA / "railprofac-xmu.toml").read_text(encoding="utf-8")
     good = write(
@@ -315,6 +319,7 @@ def test_metro_train_example_passes_with_the_calibrated_car(sehb):
 ED = 'ed_brake = [["0 km/h", "0 kN"], ["10 km/h", "60 kN"], ["200 km/h", "60 kN"]]\n'
 
 
+@pytest.mark.heavy(2)
 def test_ed_brake_blends_in_service_and_is_off_in_emergency(write):
     """The ED brake takes what it can of the demand in service braking, and the friction brake the
     rest: the same force (the same distance), less friction energy, and no pad scatter where the ED

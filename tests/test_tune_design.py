@@ -102,6 +102,7 @@ def _paper_requirements() -> str:
     return "\n".join(lines).replace("[requirements]\n", '[requirements]\nmax_pressure = "80 bar"\n', 1) + "\n"
 
 
+@pytest.mark.heavy(10)
 def test_design_gives_back_the_paper_cylinders(sehb, write):
     """The paper's requirements with its gear ratio and valve fixed: the search's first candidate is
     the paper's 40/25 and 80/50 with a spring above the moment balance of Eq. 11. The gate then
@@ -152,6 +153,7 @@ def test_tune_writes_a_spec_the_gate_passes_with_only_the_sizing_finding(sehb, t
     assert sehb("tune", "-o", out).code == ExitCode.BAD_INPUT  # not overwritten without --force
 
 
+@pytest.mark.heavy(6)
 def test_the_schedule_holds_the_bound_over_mu():
     """The loop gain grows with mu; a gain scheduled on the estimated mu holds it: the verified bound
     of the schedule (in units of its gain at mu_ref = mu_min) is nearly flat over the envelope and

@@ -100,12 +100,17 @@ def test_the_shipped_units_are_many():
     assert {"mm", "bar", "km/h", "N/mm", "kg/m^3", "W/(m^2*K)", "J/(kg*K)", "degC", "%"} <= units
 
 
-@pytest.mark.parametrize("unit", sorted(_shipped_units()))
-def test_the_small_parser_reads_every_shipped_unit_as_pint_does(unit):
-    """Every unit the shipped files use is read without pint, to the same factor and dimension."""
+@pytest.fixture(scope="module")
+def ureg():
+    """One pint registry for the comparisons (building one takes about 0.2 s)."""
     import pint
 
-    ureg = pint.UnitRegistry()
+    return pint.UnitRegistry()
+
+
+@pytest.mark.parametrize("unit", sorted(_shipped_units()))
+def test_the_small_parser_reads_every_shipped_unit_as_pint_does(unit, ureg):
+    """Every unit the shipped files use is read without pint, to the same factor and dimension."""
     if unit in ("degC", "°C"):
         assert parse_quantity(f"20 {unit}", "K") == pytest.approx(ureg.Quantity(20, "degC").to("K").magnitude)
         return

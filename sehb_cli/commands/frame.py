@@ -196,6 +196,8 @@ class Frame:
     def __enter__(self) -> Frame:
         from sehb_cli import io
 
+        for watch in _COMPILE_WATCH:  # what this command compiles, not what was compiled before it in
+            watch.reset()  # this process (a second command run in one process: a test, a notebook)
         try:  # before any work, the compilation included
             io.check_outputs(self.outputs, self.force)
         except SehbError as error:

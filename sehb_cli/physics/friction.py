@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 from dataclasses import astuple, dataclass
 
-
 LN10 = math.log(10.0)
 
 
