@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sehb_cli import simulate, stability
-from sehb_cli.errors import SehbError, SpecError
+from sehb_cli.errors import Interrupted, SehbError, SpecError
 from sehb_cli.resolved import Design
 from sehb_cli.sizing import Check
 from sehb_cli.spec import Spec
@@ -240,10 +240,30 @@ def evaluate_many(
     """Gate every file, in order: one after the other, or in ``jobs`` processes (the compiled core
     loaded here first, so that the workers load it and do not compile it silently). ``on_start``
     is told each path as it starts (one at a time only), ``on_done`` (count done, result) as each
-    ends."""
-    import os
+    ends. An interrupt (SIGINT) stops the workers at once and raises
+    :class:`~sehb_cli.errors.Interrupted`, saying how many designs were done."""
+    import time
 
+    start = time.perf_counter()
     results: list[DesignResult] = []
+    try:
+        _evaluate_into(results, paths, jobs, on_start, on_done)
+    except KeyboardInterrupt:
+        raise Interrupted(
+            f"check interrupted after {len(results)} of {len(paths)} designs "
+            f"({time.perf_counter() - start:.1f} s); no report written"
+        ) from None
+    return results
+
+
+def _evaluate_into(
+    results: list[DesignResult],
+    paths: list[str],
+    jobs: int,
+    on_start: Callable[[str], None] | None,
+    on_done: Callable[[int, DesignResult], None] | None,
+) -> None:
+    import os
 
     def done(result: DesignResult) -> None:
         results.append(result)
@@ -254,19 +274,23 @@ def evaluate_many(
         from concurrent.futures import ProcessPoolExecutor
 
         from sehb_cli import io
-        from sehb_cli.ode.compiled import limit_threads
+        from sehb_cli.sweep import abandon, start_worker
 
         simulate.warm_up(io.load_spec().spec)  # the built-in prototype
         threads = max(1, (os.cpu_count() or 1) // jobs)
-        with ProcessPoolExecutor(max_workers=jobs, initializer=limit_threads, initargs=(threads,)) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs, initializer=start_worker, initargs=(threads,))
+        try:
             for result in pool.map(evaluate_file, paths):
                 done(result)
-        return results
+        except BaseException:  # an interrupt (SIGINT): stop now, not after the designs being checked
+            abandon(pool)
+            raise
+        pool.shutdown()
+        return
     for path in paths:
         if on_start is not None:
             on_start(path)
         done(evaluate_file(path))
-    return results
 
 
 def summary(results: list[DesignResult]) -> dict[str, Any]:

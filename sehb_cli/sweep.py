@@ -644,7 +644,7 @@ def collect(chunk_list: list[Chunk], results: dict[int, list[dict[str, Any]]]) -
     return rows
 
 
-def _abandon(pool: Any) -> None:
+def abandon(pool: Any) -> None:
     """Stop a process pool at once: its queued chunks cancelled, its workers terminated (a worker
     inside a compiled batch would only see an interrupt when the batch returns)."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
@@ -670,7 +670,7 @@ def _abandon(pool: Any) -> None:
 def start_worker(threads: int) -> None:
     """Initializer of a local worker process: the batch's threads limited (``jobs`` x threads
     within the cores), and SIGINT ignored. Ctrl-C signals the terminal's whole process group; the
-    parent stops the workers itself (:func:`_abandon`), where a worker of its own would print a
+    parent stops the workers itself (:func:`abandon`), where a worker of its own would print a
     KeyboardInterrupt traceback from wherever it was waiting."""
     import signal
 
@@ -738,7 +738,7 @@ def execute(
             for future in completed(pending):
                 done(pending[future], future.result())
         except BaseException:  # an interrupt (SIGINT) or a failed chunk: stop now, not after the chunks
-            _abandon(pool)  # that are running (a chunk is one compiled batch: seconds to minutes)
+            abandon(pool)  # that are running (a chunk is one compiled batch: seconds to minutes)
             raise
         pool.shutdown()
         return results, f"{min(jobs, len(chunk_list))} local processes"

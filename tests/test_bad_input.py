@@ -667,6 +667,72 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
     assert "Traceback" not in err and "Exception ignored" not in err, err
 
 
+def test_an_interrupted_command_says_so_in_one_line(monkeypatch):
+    """Ctrl-C in any command: one line and exit 130 (typer alone exits 130 without a word), and
+    under --json the error document with code 130."""
+    from sehb_cli import stability
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(stability, "check", interrupted)
+    result = invoke("check-stability")
+    assert result.exit_code == ExitCode.INTERRUPTED == 130
+    one_error_line(result, "interrupted (Ctrl-C)")
+    doc = json.loads(invoke("check-stability", "--json").stdout)
+    assert doc["error"]["code"] == 130 and "interrupted" in doc["error"]["message"]
+
+
+def test_an_interrupted_gate_says_how_many_designs_it_did(monkeypatch, tmp_path):
+    from sehb_cli import gate
+    from sehb_cli.errors import Interrupted
+
+    paths = [str(tmp_path / f"{name}.toml") for name in ("a", "b", "c")]
+
+    def evaluate(path):
+        if path == paths[1]:
+            raise KeyboardInterrupt
+        return gate.DesignResult(path, [])
+
+    monkeypatch.setattr(gate, "evaluate_file", evaluate)
+    with pytest.raises(Interrupted, match=r"check interrupted after 1 of 3 designs .*no report written"):
+        gate.evaluate_many(paths)
+
+
+@pytest.mark.slow
+def test_sigint_stops_a_parallel_gate_at_once():
+    """``sehb check configs/ --jobs 2``: Ctrl-C while both workers check a design stops them at once
+    (it waited for them before, about 5 s), names the designs done, exit 130, no traceback."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sehb_cli", "check", "configs/", "--jobs", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        first = proc.stderr.readline()
+        while first and not first.startswith("[1/3]"):
+            first = proc.stderr.readline()
+        os.killpg(proc.pid, signal.SIGINT)
+        start = time.perf_counter()
+        _, err = proc.communicate(timeout=60)
+        elapsed = time.perf_counter() - start
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == ExitCode.INTERRUPTED
+    assert elapsed < 3.0, elapsed
+    assert re.search(r"check interrupted after [12] of 3 designs", err), err
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+
+
 @pytest.mark.parametrize("value", ["uniform(10 kg/s, 20 t)", "values(10 furlongs)"])
 def test_a_bad_unit_in_vary_is_our_own_wording(value):
     result = invoke("sweep", "--vary", f"vehicle.mass={value}")

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 import typer
 from rich.console import Console
 
-from sehb_cli.errors import ExitCode, SehbError, UnitError
+from sehb_cli.errors import ExitCode, Interrupted, SehbError, UnitError
 
 if TYPE_CHECKING:
     from sehb_cli.io import LoadedSpec
@@ -214,6 +214,8 @@ class Frame:
         return self
 
     def __exit__(self, kind: Any, error: Any, trace: Any) -> bool:
+        if isinstance(error, KeyboardInterrupt):  # typer would exit 130 without a word
+            error = Interrupted("interrupted (Ctrl-C)")
         if isinstance(error, SehbError):
             raise fail(error, self.source) from None
         return False
