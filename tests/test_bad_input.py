@@ -625,32 +625,29 @@ def test_check_reports_each_broken_spec_on_stderr_too(tmp_path):
     assert result.stdout.count(": invalid: ") == 2  # the report keeps them
 
 
-@pytest.mark.heavy(2)
-def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
-    """Ctrl-C in a terminal signals the whole process group: the sweep stops within a second
-    (about 13 s before, waiting for the running chunks), names the samples done, exit 130. The
-    bound below is 3 s: a loaded machine, not the promise."""
+def _interrupted(args: list[str], first: str) -> tuple[int, float, str]:
+    """``sehb ARGS`` as a terminal starts it, signalled SIGINT (as Ctrl-C signals the whole process
+    group) once a line of stderr starts with ``first``: (exit code, seconds to exit, stderr)."""
     import os
     import signal
     import subprocess
     import sys
 
     proc = subprocess.Popen(
-        [sys.executable, "-m", "sehb_cli", "sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "400"]
-        + ["--chunk-size", "20", "--jobs", "2"],
+        [sys.executable, "-m", "sehb_cli", *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
         # as a terminal starts it: a suite started in the background of a shell without job control
-        # inherits SIGINT ignored, and the sweep would rightly ignore it too
+        # inherits SIGINT ignored, and the command would rightly ignore it too
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
-        first = proc.stderr.readline()  # past a note of compiling, the first chunk done: the workers
-        while first and not first.startswith("["):  # are busy with the next ones
-            first = proc.stderr.readline()
-        assert first.startswith("[20/400]"), first
+        line = proc.stderr.readline()  # past a note of compiling, to the progress line asked for
+        while line and not line.startswith(first):
+            line = proc.stderr.readline()
+        assert line.startswith(first), line
         os.killpg(proc.pid, signal.SIGINT)
         start = time.perf_counter()
         _, err = proc.communicate(timeout=60)
@@ -658,7 +655,18 @@ def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == ExitCode.INTERRUPTED == 130
+    return proc.returncode, elapsed, err
+
+
+@pytest.mark.heavy(2)
+def test_sigint_stops_a_sweep_at_once_saying_how_far_it_got():
+    """Ctrl-C in a terminal signals the whole process group: the sweep stops within a second
+    (about 13 s before, waiting for the running chunks), names the samples done, exit 130. The
+    bound below is 3 s: a loaded machine, not the promise. Stopped after the first chunk, while
+    the workers are busy with the next ones."""
+    args = ["sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "400", "--chunk-size", "20"]
+    code, elapsed, err = _interrupted([*args, "--jobs", "2"], "[20/400]")
+    assert code == ExitCode.INTERRUPTED == 130
     assert elapsed < 3.0, elapsed
     assert re.search(r"interrupted after \d+ of 400 samples", err), err
     # neither the workers (SIGINT reaches the whole group: they ignore it, the parent stops them)
@@ -703,31 +711,8 @@ def test_an_interrupted_gate_says_how_many_designs_it_did(monkeypatch, tmp_path)
 def test_sigint_stops_a_parallel_gate_at_once():
     """``sehb check configs/ --jobs 2``: Ctrl-C while both workers check a design stops them at once
     (it waited for them before, about 5 s), names the designs done, exit 130, no traceback."""
-    import os
-    import signal
-    import subprocess
-    import sys
-
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "sehb_cli", "check", "configs/", "--jobs", "2"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-    try:
-        first = proc.stderr.readline()
-        while first and not first.startswith("[1/3]"):
-            first = proc.stderr.readline()
-        os.killpg(proc.pid, signal.SIGINT)
-        start = time.perf_counter()
-        _, err = proc.communicate(timeout=60)
-        elapsed = time.perf_counter() - start
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == ExitCode.INTERRUPTED
+    code, elapsed, err = _interrupted(["check", "configs/", "--jobs", "2"], "[1/3]")
+    assert code == ExitCode.INTERRUPTED
     assert elapsed < 3.0, elapsed
     assert re.search(r"check interrupted after [12] of 3 designs", err), err
     assert "Traceback" not in err and "Exception ignored" not in err, err
