@@ -150,6 +150,32 @@ def metrics_table(title: str, rows, metrics: dict, text) -> Table:
     return table
 
 
+def notes(console: Console, notices: Iterable[str]) -> None:
+    """Each notice on a line of its own, after a yellow "note:"."""
+    for notice in notices:
+        console.print(Text("note: ", style="yellow") + Text(notice))
+
+
+def integrator_line(stats: dict, wall: str = ".2f", after: str = "") -> str:
+    """The integrator's statistics in one line: method, steps (rejected), right-hand sides, time."""
+    return (
+        f"integrator {stats['method']}: {stats['steps']} steps ({stats['rejected']} rejected), "
+        f"{stats['rhs_evaluations']} right-hand sides, {stats['wall_time']:{wall}} s{after}"
+    )
+
+
+def report_end(console: Console, checks: Sequence[Check], notices: Iterable[str], line: str = "") -> None:
+    """What a report of checks ends with: their table, the notes, ``line`` (the integrator's) and
+    the verdict."""
+    if checks:
+        console.print(checks_table(checks))
+    notes(console, notices)
+    if line:
+        console.print(line)
+    if checks:
+        console.print(verdict(checks))
+
+
 def metric_text(value, unit: str) -> tuple[str, str]:
     if value is None:
         return "never", ""

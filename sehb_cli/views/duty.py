@@ -7,7 +7,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.views.common import checks_table, verdict
+from sehb_cli.views.common import report_end
 
 
 def _celsius(value) -> str:
@@ -136,9 +136,4 @@ def render_duty(console: Console, result, source: str) -> None:
         f"peak friction-surface temperature: SEHB {_celsius(peak)} degC, conventional "
         f"{_celsius(result.peak('conventional'))} degC"
     )
-    if result.checks:
-        console.print(checks_table(result.checks))
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
-    if result.checks:
-        console.print(verdict(result.checks))
+    report_end(console, result.checks, result.notices)

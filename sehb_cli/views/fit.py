@@ -10,7 +10,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.views.common import ENGINEERING, plot_width, terminal_plot
+from sehb_cli.views.common import ENGINEERING, notes, plot_width, terminal_plot
 
 _UNITS = {"m**3/s": (1.0 / 6e4, "l/min"), "m**3": (1e-6, "ml"), "N/m": (1e6, "kN/mm"), "Pa": (1e5, "bar")}
 
@@ -125,8 +125,7 @@ def render_fit(console: Console, result, source: str) -> None:
     outcome = result.outcome
     if outcome.ok:
         console.print(_plot(result, plot_width(console)))
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
+    notes(console, result.notices)
     best = min(result.starts, key=lambda s: s["cost"]) if result.starts else None
     console.print(
         f"{len(result.starts)} starts, best cost {result.cost:.4g}, {result.evaluations} model runs, "

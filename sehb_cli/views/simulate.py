@@ -6,12 +6,12 @@ from rich.console import Console
 from rich.text import Text
 
 from sehb_cli.views.common import (
-    checks_table,
+    integrator_line,
     metric_text,
     metrics_table,
     plot_width,
+    report_end,
     terminal_plot,
-    verdict,
 )
 
 METRIC_ROWS = (
@@ -63,16 +63,7 @@ def render_step_response(console: Console, response, source: str) -> None:
             width=plot_width(console),
         )
     )
-    if response.checks:
-        console.print(checks_table(response.checks))
-    for notice in response.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
-    console.print(
-        f"integrator {stats['method']}: {stats['steps']} steps ({stats['rejected']} rejected), "
-        f"{stats['rhs_evaluations']} right-hand sides, {stats['wall_time']:.2f} s"
-    )
-    if response.checks:
-        console.print(verdict(response.checks))
+    report_end(console, response.checks, response.notices, integrator_line(stats))
 
 
 """Columns of a terminal plot beside its grid: the left axis labels (8) and the right ones (6)."""

@@ -10,7 +10,7 @@ from rich.table import Table
 from rich.text import Text
 
 from sehb_cli.sizing import SizingResult
-from sehb_cli.views.common import GROUPS, checks_table, engineering, summarise_defaults, verdict
+from sehb_cli.views.common import GROUPS, checks_table, engineering, notes, summarise_defaults, verdict
 
 
 def render_sizing(
@@ -54,8 +54,7 @@ def render_sizing(
         console.print(table)
 
     console.print(checks_table(result.checks))
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
+    notes(console, result.notices)
     console.print(verdict(result.checks))
 
 

@@ -8,6 +8,8 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from sehb_cli.views.common import notes
+
 
 def _point_text(p) -> str:
     return f"mu = {p.mu:.3f}, {p.force:,.0f} N, {p.side} travel"
@@ -70,8 +72,7 @@ def render_stability(console: Console, result, source: str) -> None:
             )
     else:
         console.print(stability_map(result))
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
+    notes(console, result.notices)
     if result.stable:
         console.print(
             Text(

@@ -7,7 +7,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.views.common import checks_table, metric_text, metrics_table, plot_width, verdict
+from sehb_cli.views.common import integrator_line, metric_text, metrics_table, plot_width, report_end
 
 STOP_ROWS = (
     ("stopping_distance", "Stopping distance (from the command)", "m"),
@@ -135,13 +135,4 @@ def render_stop(console: Console, result, source: str) -> None:
             "",
         )
         console.print(comp)
-    if result.checks:
-        console.print(checks_table(result.checks))
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
-    console.print(
-        f"integrator {stats['method']}: {stats['steps']} steps ({stats['rejected']} rejected), "
-        f"{stats['rhs_evaluations']} right-hand sides, {stats['wall_time']:.1f} s (main stop)"
-    )
-    if result.checks:
-        console.print(verdict(result.checks))
+    report_end(console, result.checks, result.notices, integrator_line(stats, ".1f", " (main stop)"))

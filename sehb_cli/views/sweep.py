@@ -8,7 +8,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.views.common import compact_table
+from sehb_cli.views.common import compact_table, notes
 
 """Sweep metrics that are fractions of the step or of the force: shown in %."""
 
@@ -145,5 +145,4 @@ def render_sweep(console: Console, result, source: str) -> None:
             Text(parameters),
         )
     console.print(worst)
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
+    notes(console, result.notices)

@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.views.common import checks_table, plot_width, verdict
+from sehb_cli.views.common import plot_width, report_end
 
 
 def _m(value: float | None) -> str:
@@ -124,12 +124,7 @@ def render_train(console: Console, result: Any, source: str) -> None:
             )
         console.print(comp)
         console.print(Text("spread: (p95 - p5) / median of the stopping distance", style="dim"))
-    if result.checks:
-        console.print(checks_table(result.checks))
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
-    if result.checks:
-        console.print(verdict(result.checks))
+    report_end(console, result.checks, result.notices)
 
 
 def train_figure(result: Any, path: Path, *, force: bool = False, title: str = "") -> None:

@@ -8,7 +8,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from sehb_cli.views.common import controller_text
+from sehb_cli.views.common import controller_text, notes
 
 
 def _gain_or_none(gain: float) -> str:
@@ -78,8 +78,7 @@ def render_tune(console: Console, result, source: str) -> None:
     for name, values in rows:
         table.add_row(name, *values)
     console.print(table)
-    for notice in result.notices:
-        console.print(Text("note: ", style="yellow") + Text(notice))
+    notes(console, result.notices)
     chosen = result.chosen
     style = "bold green" if chosen.feasible else "bold red"
     fields = controller_text(chosen.controller)
