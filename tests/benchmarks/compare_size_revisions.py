@@ -1,6 +1,6 @@
 """Before and after: every output of ``sehb size`` from another revision against this tree.
 
-    python tests/compare_size_revisions.py 515ec13
+    python tests/benchmarks/compare_size_revisions.py 515ec13
 
 Exports the revision with ``git archive`` into a temporary folder and runs ``sehb size`` in each
 tree, as a whole process, on the built-in prototype, on every spec in configs/, examples/ and
@@ -22,7 +22,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PROTOTYPE = ROOT / "configs" / "ifas-prototype.toml"
 
 # name: [(old, new), ...] text replacements in the prototype's TOML
