@@ -345,16 +345,18 @@ class VerifiedPoint:
         return self.gain_max_linear / self.gain_max if self.gain_max > 0 else math.inf
 
 
-def _verify_runs(spec: Spec, cases: list[tuple[Any, ...]], **changes: float) -> list[dict[str, Any]]:
+def _verify_runs(
+    spec: Spec, cases: list[tuple[Any, ...]], changes: list[dict[str, float]]
+) -> list[dict[str, Any]]:
     """Step responses (``simulate``'s model, metrics and definition of steady) for cases (side, mu,
-    force, gain[, mu held constant]), integrated as one compiled batch; ``changes`` replace model
-    parameters."""
+    force, gain[, mu held constant]), integrated as one compiled batch; ``changes`` (one per case)
+    replace model parameters."""
     from sehb_cli import simulate
 
     options = simulate.StepOptions(step=1.0, t_end=VERIFY_T_END)
     members = [
-        dataclasses.replace(_verify_member(spec, side, mu, force, gain, *held), **changes)
-        for side, mu, force, gain, *held in cases
+        dataclasses.replace(_verify_member(spec, side, mu, force, gain, *held), **change)
+        for (side, mu, force, gain, *held), change in zip(cases, changes, strict=True)
     ]
     return simulate.batch_metrics([spec] * len(cases), options, stack_members(members))
 
@@ -391,7 +393,12 @@ def _steady(metrics: dict[str, Any], force: float) -> bool:
     return bool(metrics["steady"]) and metrics["peak_support_stop_force"] <= END_STOP_THRESHOLD * force
 
 
-def verified_bounds(spec: Spec, decisive: list[OperatingPoint], **changes: float) -> list[VerifiedPoint]:
+def verified_bounds(
+    spec: Spec,
+    decisive: list[OperatingPoint],
+    variants: list[dict[str, float]] | None = None,
+    **changes: float,
+) -> list[VerifiedPoint]:
     """The upper gain bound at each decisive point, bracketed on the nonlinear model.
 
     The first gain tried is :data:`VERIFY_START` times the linear bound; the search steps by
@@ -399,7 +406,9 @@ def verified_bounds(spec: Spec, decisive: list[OperatingPoint], **changes: float
     bracket geometrically until it is narrower than :data:`VERIFY_RESOLUTION`. Every point takes
     one gain a pass, and each pass is one batch (all points in parallel); runs far above the onset,
     which cost the most, are avoided. ``changes`` replace model parameters (for example the seal
-    law's ``seal_presliding``, or the breakaway forces).
+    law's ``seal_presliding``, or the breakaway forces), and ``variants`` (one per point) replace
+    some for that point alone, so that one point under several changes is one batch. Each member
+    is its own integration: the bounds do not depend on what else is in the batch.
 
     Where mu follows the state-dependent model, its slope over the pad pressure takes part in the
     loop; that slope is the least certain part of the friction fit ([PTMC07] Sec. 4.2: "not as
@@ -420,11 +429,13 @@ def verified_bounds(spec: Spec, decisive: list[OperatingPoint], **changes: float
         todo = [k for k in range(n) if nxt[k] is not None]
         if not todo:
             break
-        cases = []
+        cases, case_changes = [], []
         for k in todo:
             p, held = decisive[slots[k][0]], slots[k][1]
             cases.append((p.side, p.mu, p.force, float(nxt[k]), held))
-        for k, case, metrics in zip(todo, cases, _verify_runs(spec, cases, **changes), strict=True):
+            case_changes.append({**changes, **(variants[slots[k][0]] if variants else {})})
+        runs_now = _verify_runs(spec, cases, case_changes)
+        for k, case, metrics in zip(todo, cases, runs_now, strict=True):
             runs[k] += 1
             gain, force = case[3], case[2]
             if _steady(metrics, force):
@@ -545,19 +556,20 @@ def _decisive_points(
 
 def _seal_sensitivity(spec: Spec, at_worst: list[OperatingPoint]) -> dict[float, float]:
     """The verified upper bound at the worst point with the seal friction (breakaway and Coulomb
-    force of both cylinders) scaled by each of :data:`SEAL_FACTORS`."""
+    force of both cylinders) scaled by each of :data:`SEAL_FACTORS`, the factors verified together
+    (one batch a pass)."""
     sup, act = spec.support_cylinder, spec.actuator
-    return {
-        factor: verified_bounds(
-            spec,
-            at_worst,
-            support_breakaway=factor * sup.breakaway_force,
-            support_coulomb=factor * sup.coulomb_force,
-            actuator_breakaway=factor * act.breakaway_force,
-            actuator_coulomb=factor * act.coulomb_force,
-        )[0].gain_max
+    variants = [
+        {
+            "support_breakaway": factor * sup.breakaway_force,
+            "support_coulomb": factor * sup.coulomb_force,
+            "actuator_breakaway": factor * act.breakaway_force,
+            "actuator_coulomb": factor * act.coulomb_force,
+        }
         for factor in SEAL_FACTORS
-    }
+    ]
+    bounds = verified_bounds(spec, at_worst[:1] * len(SEAL_FACTORS), variants)
+    return {factor: v.gain_max for factor, v in zip(SEAL_FACTORS, bounds, strict=True)}
 
 
 def _verification_notices(

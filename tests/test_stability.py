@@ -237,6 +237,13 @@ def test_seal_law_converges():
     # and it would not hold for a coarse law: 1 um moves it by far more (the reason for 10 nm)
     c = verified_bounds(_service_spec(), points, seal_presliding=1e-6)[0]
     assert c.gain_max > 1.2 * a.gain_max
+    # the three verified together, one batch a pass (as the seal sensitivity runs its factors):
+    # each member is its own integration, so each bound is the one it has alone, exactly
+    variants = [{}, {"seal_presliding": SEAL_PRESLIDING / 2}, {"seal_presliding": 1e-6}]
+    together = verified_bounds(_service_spec(), points * 3, variants)
+    assert [(v.gain_max, v.gain_hunt, v.runs) for v in together] == [
+        (v.gain_max, v.gain_hunt, v.runs) for v in (a, b, c)
+    ]
 
 
 def _service_spec():
