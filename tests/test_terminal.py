@@ -63,3 +63,12 @@ def test_tables_fit_without_cutting_numbers(narrow):
 def test_gate_fits_80_columns(narrow):
     lines = narrow(80, "check", str(METRO))
     assert any("pass" in line for line in lines)
+
+
+def test_the_stop_s_comparison_fits_80_columns(narrow):
+    """The table of the SEHB against the conventional calliper: every header and cell in full at 80
+    columns (its headers and the units in its cells were cut to "SEHB dista…", "0.910 m…")."""
+    lines = narrow(80, "stop", str(METRO), "--speed", "40 km/h", "--rtol", "3e-4")
+    header = next(i for i, line in enumerate(lines) if line.startswith("SEHB against a conventional"))
+    assert lines[header + 1].split() == "friction ┃ SEHB stop ┃ decel. ┃ conv. stop ┃ decel.".split()
+    assert any(line.startswith("stop: stopping distance [m]") for line in lines[header:])

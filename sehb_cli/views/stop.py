@@ -109,30 +109,29 @@ def render_stop(console: Console, result, source: str) -> None:
         stop_plot(run.t, run.speed, run.signals["deceleration"], s.deceleration, width=plot_width(console))
     )
     if result.cases:
-        comp = Table(
-            title="SEHB against a conventional calliper (normal force held, set for mu_min)",
-            title_justify="left",
-            show_edge=False,
-            pad_edge=False,
+        console.print(
+            "SEHB against a conventional calliper (normal force held, set for mu_min)", style="italic"
         )
-        for name in ("friction", "SEHB distance", "SEHB decel.", "conventional distance", "conv. decel."):
+        comp = Table(show_edge=False, pad_edge=False)
+        for name in ("friction", "SEHB stop", "decel.", "conv. stop", "decel."):
             comp.add_column(name, justify="left" if name == "friction" else "right", no_wrap=True)
         for case in result.cases:
             row = [case.label]
             for part in (case.sehb, case.conventional):
                 d, a = part["stopping_distance"], part["mean_deceleration"]
-                row += [
-                    f"{d:,.1f} m" if d is not None else "no stop",
-                    f"{a:.3f} m/s^2" if a is not None else "-",
-                ]
+                row += [f"{d:,.1f}" if d is not None else "no stop", f"{a:.3f}" if a is not None else "-"]
             comp.add_row(*row)
         sehb_spread, conv_spread = result.spread("sehb"), result.spread("conventional")
         comp.add_row(
-            Text("spread (max - min) / min", style="bold"),
+            Text("spread", style="bold"),
             Text(f"{sehb_spread * 100:.1f} %" if sehb_spread is not None else "-", style="bold"),
             "",
             Text(f"{conv_spread * 100:.1f} %" if conv_spread is not None else "-", style="bold"),
             "",
         )
         console.print(comp)
+        console.print(
+            Text("stop: stopping distance [m]; decel.: mean [m/s^2]; spread: (max - min) / min"),
+            style="dim",
+        )
     report_end(console, result.checks, result.notices, integrator_line(stats, ".1f", " (main stop)"))
