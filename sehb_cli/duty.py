@@ -76,6 +76,8 @@ def duty_sparsity(cells: int) -> np.ndarray:
 
 
 BRAKES = ("sehb", "conventional")
+LABELS = {"sehb": "SEHB", "conventional": "conventional calliper"}
+"""How the progress lines name each brake."""
 DISTANCE_GROWTH = 0.01
 """How much longer than the first (cold) stop a hot stop of the SEHB may be, [-]: the SEHB holds its
 force as mu fades, so its stops should not lengthen. The duty judges the change, not the absolute
@@ -403,7 +405,7 @@ def run_stops(
     t_guard = TIME_RESERVE * p.stop_speed / ds.deceleration + 20.0
     for k in range(1, p.stops + 1):
         if progress is not None:
-            progress(f"{brake}: stop {k}/{p.stops}")
+            progress(f"{LABELS[brake]}: stop {k}/{p.stops}")
         y = np.concatenate([[p.stop_speed, 0.0, 0.0], temps])
         t_cmd_mean = float(_mean(y[None], ds)[0])
         if brake == "sehb" and ds.stop is not None:
@@ -465,7 +467,7 @@ def run_drag(
     it with the disc at the drag's start temperature (its force then follows mu)."""
     p = ds.plan
     if progress is not None:
-        progress(f"{brake}: drag braking")
+        progress(f"{LABELS[brake]}: drag braking")
     force = ds.mass_per_disc * GRAVITY * p.drag_slope / ds.lever  # [PTMC07] Eq. 7, 8 with d = 0
     sliding = ds.lever * p.drag_speed
     normal = 0.0

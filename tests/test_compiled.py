@@ -170,7 +170,7 @@ def test_a_cache_folder_that_cannot_be_written_still_works():
 @pytest.mark.slow
 def test_first_run_compiles_and_says_so_later_runs_load_the_cache(tmp_path):
     first = _run({"NUMBA_CACHE_DIR": str(tmp_path)})
-    assert first.returncode == 0 and "compiling the model, once" in first.stderr
+    assert first.returncode == 0 and "runs, once per install" in first.stderr
     assert "compiled in" in first.stderr
     assert "Traceback" not in first.stderr and "Exception" not in first.stderr
     second = _run({"NUMBA_CACHE_DIR": str(tmp_path)})
@@ -442,7 +442,7 @@ def test_every_command_that_compiles_says_so(tmp_path, argv):
         )
         for _ in range(2)
     ]
-    assert "compiling the model, once" in runs[0].stderr and "compiled in" in runs[0].stderr
+    assert "runs, once per install" in runs[0].stderr and "compiled in" in runs[0].stderr
     assert "compiling" not in runs[1].stderr and "compiled in" not in runs[1].stderr
     assert all(r.returncode in (0, 1) and "Traceback" not in r.stderr for r in runs)
 

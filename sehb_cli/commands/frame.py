@@ -100,11 +100,9 @@ def watch_compiles() -> None:
 
     def first() -> None:
         if notice is not None:
-            sys.stderr.write("compiling the model (the part this command runs, about 10 s on 2 cores)\n")
+            sys.stderr.write("compiling the model's parts this command runs (about 10 s; no disk cache)\n")
         else:
-            sys.stderr.write(
-                "compiling the model, once (the part this command runs, about 10 s on 2 cores)\n"
-            )
+            sys.stderr.write("compiling the model's parts this command runs, once per install (about 10 s)\n")
         sys.stderr.flush()
 
     _COMPILE_WATCH.append(CompileWatch(first).install())

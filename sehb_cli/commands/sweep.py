@@ -143,6 +143,8 @@ class _progress:
     def done(self, count: int, total: int) -> None:
         import time
 
+        if count == 0:  # the samples start: the clock of the sweep's own wall time
+            self.start = time.perf_counter()
         if self.plain:
             if count == 0:
                 return

@@ -54,6 +54,12 @@ def _sweep_value(value: float, unit: str, name: str = "") -> str:
     return number if not math.isfinite(value) else f"{number} {shown}".rstrip()
 
 
+def _chunking(n: int, size: int) -> str:
+    """How the samples were split: "one chunk", or "5 chunks of 100" (the last may be smaller)."""
+    count = -(-n // size)
+    return "one chunk" if count <= 1 else f"{count} chunks of {size}"
+
+
 def render_sweep(console: Console, result, source: str) -> None:
     """The report of ``sehb sweep``: statistics of every metric, the drivers, the worst samples."""
     from sehb_cli.spec import field_unit
@@ -63,7 +69,7 @@ def render_sweep(console: Console, result, source: str) -> None:
     console.print(
         f"{n} samples of {result.run}, seed {result.seed}: "
         + "; ".join(v.text for v in result.variations)
-        + f". Ran on {result.executor} in chunks of {result.chunk_size}, {result.wall_time:.1f} s "
+        + f". Ran on {result.executor} in {_chunking(n, result.chunk_size)}, {result.wall_time:.1f} s "
         f"({n / max(result.wall_time, 1e-9):.1f} samples/s)."
     )
     tails = (0.05, 0.01, 0.001)
