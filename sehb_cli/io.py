@@ -93,7 +93,17 @@ def load_spec(path: Path | None = None) -> LoadedSpec:
 def validate(raw: dict[str, Any], source: str) -> Spec:
     """Validate a raw spec dict; every problem becomes one line of a SpecError."""
     missing = [name for name in REQUIRED_SECTIONS if name not in raw]
+    unknown = [name for name in raw if name not in SECTIONS and name not in ("design", "calibration")]
     lines = []
+    # a misspelt header of a required section ([vehicel]): one line, the misspelling's, that says so
+    for name in unknown:
+        close = difflib.get_close_matches(name, missing, n=1)
+        if close:
+            missing.remove(close[0])
+            lines.append(
+                f"[{name}]: unknown section (did you mean '{close[0]}'?); [{close[0]}] is required "
+                f"(fields: {', '.join(_required_fields(close[0]))})"
+            )
     if len(missing) == 1:
         name = missing[0]
         lines.append(f"[{name}]: required section missing (fields: {', '.join(_required_fields(name))})")
@@ -102,12 +112,8 @@ def validate(raw: dict[str, Any], source: str) -> Spec:
         lines.append(
             f"{start}: give {_listing([f'[{name}]' for name in missing])} (start from {MINIMAL_EXAMPLE})"
         )
-    if lines:  # report unknown sections too: a misspelt header is the usual cause
-        lines += [
-            _unknown((name,), name)
-            for name in raw
-            if name not in SECTIONS and name not in ("design", "calibration")
-        ]
+    if lines:  # report the other unknown sections too: a misspelt header is the usual cause
+        lines += [_unknown((name,), name) for name in unknown if not any(f"[{name}]:" in x for x in lines)]
         raise SpecError("\n".join(f"{source}: {line}" for line in lines), source=source)
     try:
         return Spec.model_validate(raw)

@@ -76,6 +76,16 @@ def test_missing_required_section(write):
         load_spec(write(text))
 
 
+def test_a_misspelt_required_section_is_one_line(write):
+    """[vehicel] for [vehicle]: one line, the misspelling's, naming the section it meant and that it
+    is required (it was two: "[vehicle]: required section missing" first, the hint second)."""
+    with pytest.raises(SpecError) as info:
+        load_spec(write(minimal_spec().replace("[vehicle]", "[vehicel]")))
+    (line,) = str(info.value).splitlines()
+    assert "[vehicel]: unknown section (did you mean 'vehicle'?); [vehicle] is required" in line
+    assert "mass, max_speed, discs" in line
+
+
 def test_free_run_longer_than_stopping_distance(write):
     text = minimal_spec(distance="10 m")
     with pytest.raises(SpecError, match="requirements.stopping_distance: the vehicle covers"):
