@@ -55,13 +55,43 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{source}: TOML syntax error: {exc}") from None
+        where = _syntax_error_key(text, str(exc))
+        twice = (
+            "; the key is given twice" if where and str(exc).startswith("Cannot overwrite a value") else ""
+        )
+        raise SpecError(
+            f"{source}: TOML syntax error{where}: {exc}{twice}", field=where[4:] or None, source=source
+        ) from None
     except RecursionError:  # tomllib parses nested arrays and inline tables recursively
         raise SpecError(
             f"{source}: TOML nested too deeply (arrays or inline tables inside each other beyond what "
             "the parser follows); a spec nests tables two levels deep at most",
             source=source,
         ) from None
+
+
+def _syntax_error_key(text: str, message: str) -> str:
+    """ " at vehicle.mass" for a TOML error at a line that sets a key (a key given twice: tomllib
+    names only the line and column), else ""."""
+    import re
+
+    at = re.search(r"\(at line (\d+), column \d+\)", message)
+    lines = text.splitlines()
+    if at is None or not 0 < int(at.group(1)) <= len(lines):
+        return ""
+    number = int(at.group(1))
+    key = re.match(r"\s*([A-Za-z0-9_.-]+)\s*=", lines[number - 1])
+    if key is None:
+        return ""
+    section = next(
+        (
+            m.group(1)
+            for m in (re.match(r"\s*\[\[?([A-Za-z0-9_.-]+)\]", x) for x in reversed(lines[: number - 1]))
+            if m
+        ),
+        None,
+    )
+    return f" at {section}.{key.group(1)}" if section else f" at {key.group(1)}"
 
 
 def read_toml(path: Path) -> dict[str, Any]:

@@ -92,7 +92,19 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(sehb, write, edit, fie
 
 def test_toml_syntax_error_has_line_and_column(sehb, write):
     run = sehb("size", write("[vehicle]\nmass = 13.6 t\n"))
-    assert run.code == 2 and "TOML syntax error" in run.err and "line 2" in run.err
+    assert run.code == 2 and "TOML syntax error at vehicle.mass" in run.err and "line 2" in run.err
+
+
+def test_a_key_given_twice_is_named(sehb, write):
+    """tomllib names only the line and column of a key given twice; the error names the field."""
+    path = write(
+        '[vehicle]\nmass = "40 t"\nmax_speed = "80 km/h"\n\n[wheel]\ndiameter_new = "840 mm"\n'
+        'diameter_new = "850 mm"\n'
+    )
+    run = sehb("size", path, "--json")
+    assert run.code == 2 and len(run.err.strip().splitlines()) == 1
+    assert "TOML syntax error at wheel.diameter_new" in run.err and "the key is given twice" in run.err
+    assert json.loads(run.out)["error"]["field"] == "wheel.diameter_new"
 
 
 @pytest.mark.parametrize("target", ["missing.toml", "."])
