@@ -215,13 +215,25 @@ def _unit_factor(unit_text: str, si: str) -> float:
     try:
         unit = ureg.parse_units(unit_text.replace("²", "**2").replace("³", "**3").replace("^", "**"))
     except Exception as exc:  # pint raises many types for unreadable unit text
-        raise UnitError(f"has an unknown unit '{unit_text}'") from exc
+        raise UnitError(f"has an unknown unit '{unit_text}'{_case_hint(unit_text, si)}") from exc
     target = ureg.parse_units("dimensionless" if si == "1" else si)
     try:
         return float(ureg.Quantity(1.0, unit).to(target).magnitude)
     except pint.DimensionalityError as exc:
         got = _kind_name(ureg.Quantity(1.0, unit).dimensionality, ureg)
-        raise UnitError(f"is {got}") from exc
+        named = str(unit)
+        read = f" ('{unit_text}' is {named})" if named != unit_text.strip() and got.startswith("of ") else ""
+        raise UnitError(f"is {got}{read}{_case_hint(unit_text, si)}") from exc
+
+
+def _case_hint(unit_text: str, si: str) -> str:
+    """ " (did you mean 't'?)" where the unit written in other letter case is one of the expected
+    kind ('T' is tesla, 't' a tonne; 'KM/H'), else ""."""
+    text = unit_text.strip()
+    for variant in dict.fromkeys((text.lower(), text.upper(), text.swapcase(), text[:1].upper() + text[1:])):
+        if variant != text and _small_factor(variant, si) is not None:
+            return f" (did you mean '{variant}'?)"
+    return ""
 
 
 def _temperature(number: float, unit_text: str) -> float:

@@ -54,12 +54,16 @@ BAD = [
     ([1, 2], "m", "not a quantity"),
     (float("inf"), "m", "not finite"),
     ("1e400 m", "m", "not finite"),
+    # a unit in the wrong letter case: what it reads as, and the unit meant
+    ("35 T", "kg", "('T' is tesla) (did you mean 't'?); expected a mass"),
+    ("80 KM/H", "m/s", "unknown unit 'KM/H' (did you mean 'km/h'?)"),
+    ("3 L/MIN", "m**3/s", "(did you mean 'l/min'?)"),
 ]
 
 
 @pytest.mark.parametrize(("value", "si", "fragment"), BAD)
 def test_bad(value, si, fragment):
-    with pytest.raises(UnitError, match=fragment):
+    with pytest.raises(UnitError, match=re.escape(fragment)):
         parse_quantity(value, si)
 
 
