@@ -25,7 +25,7 @@ from sehb_cli.spec import (
     range_text,
     section_fields,
 )
-from sehb_cli.units import parse_quantity
+from sehb_cli.units import parse_quantity, written_unit
 
 BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
 
@@ -150,7 +150,7 @@ def validate(raw: dict[str, Any], source: str) -> Spec:
     except ValidationError as exc:
         first = exc.errors(include_url=False)[0]["loc"]
         raise SpecError(
-            "\n".join(f"{source}: {line}" for line in format_errors(exc)),
+            "\n".join(f"{source}: {line}" for line in format_errors(exc, raw)),
             field=".".join(str(part) for part in first) or None,
             source=source,
         ) from None
@@ -174,8 +174,9 @@ def _required_fields(section: str) -> list[str]:
     ]
 
 
-def format_errors(exc: ValidationError) -> list[str]:
-    """One line per validation error: ``section.field: value: what is wrong and expected``."""
+def format_errors(exc: ValidationError, raw: dict[str, Any] | None = None) -> list[str]:
+    """One line per validation error: ``section.field: value: what is wrong and expected``;
+    ``raw`` (the spec as read) gives a value out of range as the user wrote it."""
     lines = []
     errors = exc.errors(include_url=False)
     # a misspelt key shows as an unknown field and a missing one: say it once, at the misspelling
@@ -203,11 +204,9 @@ def format_errors(exc: ValidationError) -> list[str]:
             lines.append(f"{path}: {message}")
         elif kind in BOUND_ERRORS and (bounds := field_bounds(loc)) is not None:
             unit = field_unit(".".join(str(part) for part in loc[:2]))
-            shown = _show_quantity(err.get("input"), unit)
+            shown, allowed = _out_of_range(_given(raw, loc, err.get("input")), unit, bounds)
             expected = f" ({description})" if description else ""
-            lines.append(
-                f"{path}: {shown} is outside the plausible range {range_text(bounds, unit)}{expected}"
-            )
+            lines.append(f"{path}: {shown} is outside the plausible range {allowed}{expected}")
         else:
             expected = f" ({description})" if description and kind != "value_error" else ""
             lines.append(f"{path}: {_show(err.get('input'))}: {message[0].lower()}{message[1:]}{expected}")
@@ -229,15 +228,45 @@ def _did_you_mean(word: str, options: list[str]) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
+def _given(raw: dict[str, Any] | None, loc: tuple[Any, ...], validated: Any) -> Any:
+    """The value at ``loc`` as the spec wrote it ("-35 t"), else the validated one (SI)."""
+    value: Any = raw
+    for part in loc:
+        if not isinstance(value, dict) or part not in value:
+            return validated
+        value = value[part]
+    return value
+
+
+def _out_of_range(given: Any, unit: str, bounds: Any) -> tuple[str, str]:
+    """A value out of range and the range: in SI ("-3.5e+04 kg", "1000 to 1e+06 kg"), and where the
+    spec wrote the value in another unit, in that unit first ("'-35 t' (-3.5e+04 kg)", "1 to 1000
+    t (1000 to 1e+06 kg)")."""
+    shown, allowed = _show_quantity(given, unit), range_text(bounds, unit)
+    written = written_unit(given, unit)
+    if written is None or written[1] == 1.0:
+        return shown, allowed
+    text, factor = written
+    low, low_in, high, high_in = bounds
+    theirs = range_text(
+        (None if low is None else low / factor, low_in, None if high is None else high / factor, high_in),
+        "1",
+    ).removesuffix(" [-]")
+    return f"{_show(given)} ({parse_quantity(given, unit):.4g} {unit.replace('**', '^')})", (
+        f"{theirs} {text} ({allowed})"
+    )
+
+
 def _show_quantity(value: Any, unit: str) -> str:
-    """A value with few digits in SI ("0.001 kg"), with the text given when it had a unit ('1 g')."""
+    """A value with few digits in SI ("0.001 kg"), after the text given when it was a string
+    ("'1000 g' (1 kg)")."""
     try:
         number = parse_quantity(value, unit)
     except Exception:  # noqa: BLE001 - shown as given
         return _show(value)
     label = "" if unit == "1" else " " + unit.replace("**", "^")
     si = f"{number:.4g}{label}"
-    return f"{_show(value)} = {si}" if isinstance(value, str) and value.strip() != f"{number:g}" else si
+    return f"{_show(value)} ({si})" if isinstance(value, str) and value.strip() != f"{number:g}" else si
 
 
 def _show(value: Any) -> str:

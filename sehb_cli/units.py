@@ -266,6 +266,21 @@ def _kind_name(dimensionality: Any, ureg: Any) -> str:
     return f"of dimension {dimensionality}"
 
 
+def written_unit(value: Any, si: str) -> tuple[str, float] | None:
+    """The unit a quantity string is written in and its factor to ``si`` (("t", 1000.0) for
+    "35 t"), or None: a number, a bare number string, a temperature (an offset, not a factor) or
+    text that does not read."""
+    if not isinstance(value, str) or si == "K":
+        return None
+    match = _NUMBER.match(value)
+    if match is None or not match.group(2):
+        return None
+    try:
+        return match.group(2), _unit_factor(match.group(2), si)
+    except UnitError:
+        return None
+
+
 def parse_quantity(value: Any, si: str) -> float:
     """Read ``value`` (a number in SI units, or a string such as "120 km/h") as a float in ``si``.
 

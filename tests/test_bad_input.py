@@ -54,6 +54,14 @@ def test_a_one_gram_vehicle_is_refused(write, command):
     one_error_line(result, str(path), "vehicle.mass", "0.001 kg", "1000 to 1e+06 kg")
 
 
+def test_a_value_out_of_range_is_shown_in_the_unit_it_was_written_in(write):
+    """The value and the range in the user's unit first, SI beside (was: -5e-05 m^3/s only)."""
+    path = spec_with(write, 'nominal_flow = "6.76 l/min"', 'nominal_flow = "-3 l/min"')
+    line = one_error_line(invoke("size", path), "valve.nominal_flow")
+    assert "'-3 l/min' (-5e-05 m^3/s) is outside the plausible range 0.006 to 600 l/min" in line
+    assert "(1e-07 to 0.01 m^3/s)" in line
+
+
 @pytest.mark.parametrize("command", ["size", "check-stability"])
 def test_a_million_discs_are_refused(write, command):
     path = spec_with(write, "discs = 4 ", "discs = 1000000 ")
