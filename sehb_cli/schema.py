@@ -36,7 +36,7 @@ SCHEMA_PATH = "schema/sehb-spec.schema.json"
 DRAFT = "http://json-schema.org/draft-04/schema#"
 
 UNITS: dict[str, tuple[str, ...]] = {
-    "kg": ("kg", "g", "t", "tonne"),
+    "kg": ("kg", "g", "t", "tonne", "tonnes"),
     "m": ("m", "mm", "cm", "km", "um", "µm", "in", "ft"),
     "s": ("s", "ms", "us", "µs", "min", "h"),
     "m/s": ("m/s", "km/h", "kph", "mph", "mm/s"),
