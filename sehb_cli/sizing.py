@@ -379,7 +379,10 @@ QUANTITIES: tuple[tuple[str, tuple[tuple[str, str, str, str], ...]], ...] = (
         ),
     ),
     # evaluated last, at the pad pressures and sliding speeds above; reported with the forces
-    ("forces", (("friction_model_mu_min", "1", "Eq. 16, NOTES 2", "Friction model at full speed, lowest"),)),
+    (
+        "forces",
+        (("friction_model_mu_min", "1", "Eq. 16, NOTES 2", "Lowest mu of the friction model at full speed"),),
+    ),
 )
 """What ``sehb size`` reports, in its order (a public contract): per group, each quantity's name,
 SI unit, source and label. The steps below compute the values; :func:`size` attaches these."""
@@ -938,10 +941,10 @@ def check_hints(spec: Spec, v: dict[str, float], sides: tuple[str, ...]) -> dict
         "actuator_spring": f"actuator.spring_force >= {v['actuator_spring_force_required']:.0f} N",
         "actuator_stroke": f"actuator.stroke >= {stroke * 1e3:.2f} mm",
         "support_chamber_volume": (
-            f"support_cylinder.chamber_volume >= {v['support_oil_volume'] * 1e6:.1f} cm^3"
+            f"support_cylinder.chamber_volume >= {v['support_oil_volume'] * 1e6:.1f} ml"
         ),
         "accumulator_retraction": (
-            f"accumulators.high_pressure_capacity >= {capacity * stroke / retracted * 1e6:.1f} cm^3"
+            f"accumulators.high_pressure_capacity >= {capacity * stroke / retracted * 1e6:.1f} ml"
             if retracted > 0
             else ""
         ),

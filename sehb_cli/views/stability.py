@@ -44,11 +44,8 @@ def render_stability(console: Console, result, source: str) -> None:
         Text(f"{result.margin_max:.2f}", style="green" if ok_max else "bold red"),
     )
     if verified:
-        table.add_row(
-            "  linear screen K_max",
-            f"{result.gain_max_linear:.3e}",
-            f"x{result.gain_max_linear / result.gain_max:.2f}" if result.gain_max > 0 else "",
-        )
+        ratio = f" (x{result.gain_max_linear / result.gain_max:.2f})" if result.gain_max > 0 else ""
+        table.add_row(f"  linear screen K_max{ratio}", f"{result.gain_max_linear:.3e}", "")
     table.add_row("configured gain K_R", f"{result.gain:.3e}", "")
     console.print(table)
     if verified:
@@ -59,7 +56,7 @@ def render_stability(console: Console, result, source: str) -> None:
                 "* verified twice: with mu from the state-dependent model at the sliding speed that "
                 "gives it (JSON: vehicle_speed; simulate --friction state-dependent --speed) and with mu "
                 "held constant; the lower bound is shown ("
-                + (f"set by mu's slope at {slope} of them" if slope else "mu held constant set each")
+                + (f"set by mu's slope at {slope} of them" if slope else "at each, mu held constant gave it")
                 + "; JSON: decided_by). Elsewhere mu is held constant",
                 style="dim",
             )
