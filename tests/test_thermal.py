@@ -313,6 +313,10 @@ def test_cli_duty_files_json_and_exit_codes(sehb, tmp_path, write):
     assert "duty_disc_temperature" in failed.out and "FAIL" in failed.out
     plot_lines = failed.out.split("limit (-)")[1].splitlines()[1:14]
     assert plot_lines and max(len(line) for line in plot_lines) <= 80
+    assert any(set(line.split("|")[1]) >= {"-"} for line in plot_lines if line.count("|") == 2)
+    # with no limit stated, the legend names none (it said "limit (-)" with no line drawn)
+    plain = sehb("duty", "--stops", "1", "--drag-slope", "0")
+    assert "SEHB (#), conventional (+)" in plain.out and "limit (-)" not in plain.out
 
 
 @pytest.mark.parametrize(

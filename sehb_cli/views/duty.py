@@ -51,9 +51,8 @@ def duty_plot(result, width: int = 64, height: int = 12) -> Text:
         lines.append(label + "".join(grid[r]) + "|")
     minutes = t_max / 60.0
     axis = f"       0{'':>{width - 8}}{minutes:.0f} min"
-    text = Text(
-        "disc friction-surface temperature [degC]: SEHB (#), conventional (+), limit (-)\n", style="dim"
-    )
+    shown = ", limit (-)" if limit is not None else ""  # requirements.max_disc_temperature, if stated
+    text = Text(f"disc friction-surface temperature [degC]: SEHB (#), conventional (+){shown}\n", style="dim")
     text.append("\n".join(lines) + "\n" + axis)
     return text
 
