@@ -79,9 +79,9 @@ def render_train(console: Console, result: Any, source: str) -> None:
     console.print(table)
     console.print(
         Text(
-            "adhesion: each axle's (F_B - m_rot a_e) / (m g); margin: the least adhesion\n"
-            "available over the stop's speeds minus it (below 0: the force asks for more than\n"
-            "that somewhere); peak: the time-step's (* where the adhesion caps the force)",
+            "adhesion: each axle's (F_B - m_rot a_e) / (m g); margin: the least adhesion the\n"
+            "rail gives ([train] adhesion) minus it; below 0 it gives less at some speed, and\n"
+            "the time-step caps the force there (*); peak: the time-step's demand, uncapped",
             style="dim",
         )
     )
