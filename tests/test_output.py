@@ -160,3 +160,11 @@ def test_the_stability_engine_tells_its_stages():
     told: list[str] = []
     stability.check(load_spec().spec, numerical=False, progress=told.append)  # the screen: milliseconds
     assert len(told) == 1 and told[0].startswith("linear screen at ")
+
+
+def test_a_percentage_that_rounds_to_zero_is_not_negative():
+    """A steady-state error of -1e-8 of the step read "-0.00 %"."""
+    from sehb_cli.views.common import metric_text
+
+    assert metric_text(-1e-8, "%") == ("0.00", "%")
+    assert metric_text(-0.0123, "%") == ("-1.23", "%")

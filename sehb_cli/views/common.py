@@ -184,7 +184,7 @@ def metric_text(value, unit: str) -> tuple[str, str]:
     if unit == "s":
         return f"{value * 1e3:,.1f}", "ms"
     if unit == "%":
-        return f"{value * 100:.2f}", "%"
+        return f"{round(value * 100, 2) + 0.0:.2f}", "%"  # + 0.0: no "-0.00" for a tiny negative
     if unit == "N":
         return f"{value:,.0f}", "N"
     if unit == "Pa":
