@@ -24,6 +24,10 @@ def prototype_step():
 
 
 @pytest.mark.heavy(4)
+# scipy's finite-difference Jacobian (scipy/integrate/_ivp/common.py, num_jac) multiplies up the
+# step factor of columns whose differences it finds too small until it overflows; the solve still
+# succeeds, and what is tested is its result against ours
+@pytest.mark.filterwarnings("ignore:overflow encountered in multiply:RuntimeWarning")
 def test_agrees_with_scipy_radau(prototype_step):
     """Independent reference: scipy's Radau at rtol 1e-10 on the same right-hand side.
 
