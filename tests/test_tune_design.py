@@ -153,7 +153,7 @@ def test_tune_writes_a_spec_the_gate_passes_with_only_the_sizing_finding(sehb, t
     assert sehb("tune", "-o", out).code == ExitCode.BAD_INPUT  # not overwritten without --force
 
 
-@pytest.mark.heavy(6)
+@pytest.mark.xdist_group("prototype-stability")  # the printed prototype's check: test_stability's
 def test_the_schedule_holds_the_bound_over_mu():
     """The loop gain grows with mu; a gain scheduled on the estimated mu holds it: the verified bound
     of the schedule (in units of its gain at mu_ref = mu_min) is nearly flat over the envelope and
@@ -162,7 +162,7 @@ def test_the_schedule_holds_the_bound_over_mu():
     from sehb_cli import stability, tune
 
     spec = printed_spec()
-    fixed = stability.check(spec, seal=False)
+    fixed = stability.check(spec)  # as test_stability checks it: computed once (conftest)
     lo = fixed.mu_range[0]
     scheduled = stability.check(
         tune.with_controller(spec, {"type": "scheduled", "gain": 0.9e-3, "mu_ref": round(lo, 3)}), seal=False
