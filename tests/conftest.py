@@ -14,6 +14,21 @@ ROOT = Path(__file__).resolve().parents[1]
 PROTOTYPE = ROOT / "configs" / "ifas-prototype.toml"
 
 
+def _hypothesis_profile() -> None:
+    """Under CI (the ``CI`` variable set, as CI services and ``.ci/run``'s callers set it) the
+    property tests draw the same examples at every run, so that a run's verdict is the code's, not
+    the draw's; elsewhere they draw anew each run and so keep searching (a case found is kept as an
+    ``@example``)."""
+    from hypothesis import settings
+
+    settings.register_profile("ci", derandomize=True)
+    if os.environ.get("CI"):
+        settings.load_profile("ci")
+
+
+_hypothesis_profile()
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """The tests marked ``heavy(seconds)`` first, longest first, the rest in file order (a stable
     sort, the same in every worker). With ``--dist loadgroup`` a worker takes the next unit of this

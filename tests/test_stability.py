@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import printed_spec, printed_text
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from sehb_cli.io import load_spec
@@ -74,12 +74,13 @@ def test_eq18_forms():
     st.floats(50.0, 400.0),
     st.floats(0.3, 1.2),
 )
+@example(29.5390625, 1e7, 0.00390625, 50.0, 0.3)  # K_max only 1.0101 K_min: no room for the probes
 def test_routh_bound_matches_the_eigenvalues(pole, b, g, omega, zeta):
     """Just below K_max every closed-loop pole has a negative real part; just above, one does not."""
     k_max = linear.gain_max(pole, b, g, omega, zeta)
     k_min = pole / (b * g)
-    if k_max <= k_min * 1.01:
-        return
+    if k_max * 0.99 <= k_min * 1.01:  # no room for the probes 1 % inside either bound: 0.99 K_max
+        return  # fell below K_min (a real pole then rightly positive) where K_max was 1.0101 K_min
     assert np.max(linear.closed_loop_poles(pole, b, g, k_max * 0.99, omega, zeta).real) < 0
     assert np.max(linear.closed_loop_poles(pole, b, g, k_max * 1.01, omega, zeta).real) > 0
     assert np.max(linear.closed_loop_poles(pole, b, g, k_min * 0.99, omega, zeta).real) > 0
