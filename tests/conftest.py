@@ -41,6 +41,28 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         return -(mark.args[0] if mark.args else 1.0) if mark is not None else 0.0
 
     items.sort(key=cost)
+    for item in items:
+        if item.path.name in NO_CORE and item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group("no-core"))
+
+
+NO_CORE = {
+    "test_cli_size.py",
+    "test_friction.py",
+    "test_output.py",
+    "test_paper_values.py",
+    "test_properties.py",
+    "test_robustness.py",
+    "test_schema.py",
+    "test_sizing_steps.py",
+    "test_spec.py",
+    "test_startup.py",
+    "test_units.py",
+}
+"""Test modules that never run the compiled core (each run alone with an empty numba cache leaves
+it empty): one unit of work, the largest by its number of tests, so that it goes to one worker
+first. After a fresh install that worker runs these some 10 s while the other compiles the core,
+instead of both compiling the same parts at once."""
 
 
 MINIMAL = """\

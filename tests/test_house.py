@@ -123,3 +123,27 @@ def test_a_command_reports_only_what_it_compiled(sehb):
     assert any(w.compiled for w in frame._COMPILE_WATCH)
     run = sehb("size", "--json")
     assert "compiled in" not in run.err and "compiling" not in run.err, run.err
+
+
+@pytest.mark.slow
+def test_the_no_core_modules_run_no_compiled_code(tmp_path):
+    """conftest.NO_CORE schedules these modules as one unit because they never run the compiled
+    core: run alone with an empty numba cache, they leave it empty."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import NO_CORE, ROOT
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    paths = [str(ROOT / "tests" / name) for name in sorted(NO_CORE)]
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-n", "0", "-p", "no:cacheprovider", *paths],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stdout[-2000:]
+    assert not list(tmp_path.rglob("*.nbi")), sorted(p.name for p in tmp_path.rglob("*.nbi"))[:5]
