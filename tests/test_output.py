@@ -168,3 +168,14 @@ def test_a_percentage_that_rounds_to_zero_is_not_negative():
 
     assert metric_text(-1e-8, "%") == ("0.00", "%")
     assert metric_text(-0.0123, "%") == ("-1.23", "%")
+
+
+def test_fractions_of_the_step_are_shown_in_percent():
+    """A step's band checks (unit "1" in JSON: fractions of the step) read in %, also as the gate
+    names them; other quantities keep their units."""
+    from sehb_cli.views.common import engineering
+
+    assert engineering(0.02, "1", "settles") == ("2.000", "%")
+    assert engineering(0.045882, "1", "step_6872N_mu_max.braking_force") == ("4.588", "%")
+    assert engineering(0.3, "1", "self_energisation_margin") == ("0.3000", "")
+    assert engineering(5000.0, "N", "step_6872N.end_stop") == ("5,000", "N")

@@ -57,11 +57,19 @@ GROUPS = (
 )
 
 
+PERCENT_OF_STEP = {"settles", "no_oscillation", "braking_force"}
+"""Checks whose value and limit are fractions of the step (unit "1" in JSON): shown in %."""
+
+
 def engineering(value: float, unit: str, name: str = "") -> tuple[str, str]:
-    """A value in SI as (number text, engineering unit) for a report."""
+    """A value in SI as (number text, engineering unit) for a report. ``name`` is a quantity's or
+    a check's, also as the gate prefixes it ("step_6872N.end_stop")."""
     if unit == "K":  # temperatures are read in degrees Celsius (an offset, not a factor)
         return f"{value - 273.15:,.0f}", "degC"
-    factor, label = OVERRIDES.get(name) or ENGINEERING.get(unit, (1.0, unit))
+    base = name.rpartition(".")[2]
+    if unit == "1" and base in PERCENT_OF_STEP:
+        return _number(value * 100.0), "%"
+    factor, label = OVERRIDES.get(name) or OVERRIDES.get(base) or ENGINEERING.get(unit, (1.0, unit))
     return _number(value / factor), label
 
 
