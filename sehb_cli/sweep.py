@@ -529,14 +529,27 @@ def metric_column(rows: list[dict[str, Any]], metric: Metric) -> np.ndarray:
     return np.asarray(values, dtype=float)
 
 
-def spearman(x: np.ndarray, y: np.ndarray) -> float:
-    """Spearman's rank correlation (average ranks for ties), NaN when either side is constant."""
-    from scipy.stats import rankdata
+def average_ranks(a: np.ndarray) -> np.ndarray:
+    """Ranks 1 to n of ``a``, ties given the mean of the ranks they share (the "average" method of
+    ``scipy.stats.rankdata``, tested against it; importing ``scipy.stats`` costs about 1 s)."""
+    a = np.asarray(a, dtype=float)
+    order = np.argsort(a, kind="mergesort")
+    ordered = a[order]
+    first = np.r_[True, ordered[1:] != ordered[:-1]]  # where each run of equal values starts
+    starts = np.flatnonzero(first)
+    ends = np.r_[starts[1:], len(a)]
+    ranks = np.empty(len(a))
+    ranks[order] = ((starts + ends + 1) / 2.0)[np.cumsum(first) - 1]
+    return ranks
 
-    if np.ptp(x) == 0 or np.all(y == y[0]):
+
+def spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman's rank correlation (average ranks for ties), NaN when either side is constant or
+    holds a NaN."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if np.isnan(x).any() or np.isnan(y).any() or np.ptp(x) == 0 or np.all(y == y[0]):
         return math.nan
-    rx, ry = rankdata(x), rankdata(y)
-    return float(np.corrcoef(rx, ry)[0, 1])
+    return float(np.corrcoef(average_ranks(x), average_ranks(y))[0, 1])
 
 
 def summarise(

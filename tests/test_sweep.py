@@ -234,3 +234,22 @@ def test_members_of_a_batch_must_share_the_friction_model():
     assert (
         stacked.batch == 2 and list(stacked.reference) == [5000.0, 4000.0] and list(stacked.mu) == [0.3, 0.4]
     )
+
+
+@pytest.mark.parametrize("ties", [False, True])
+def test_spearman_agrees_with_scipy(ties):
+    """The sensitivity's rank correlation, written with numpy (scipy.stats costs 1 s to import),
+    against scipy.stats as the reference, ties included."""
+    from scipy.stats import rankdata, spearmanr
+
+    from sehb_cli.sweep import average_ranks, spearman
+
+    rng = np.random.default_rng(7)
+    for n in (2, 3, 7, 50):
+        x, y = rng.normal(size=n), rng.normal(size=n)
+        if ties:
+            x, y = np.round(x), np.round(2 * y)
+        np.testing.assert_allclose(average_ranks(x), rankdata(x))
+        if np.ptp(x) > 0 and np.ptp(y) > 0:
+            assert spearman(x, y) == pytest.approx(spearmanr(x, y).statistic, abs=1e-12)
+    assert np.isnan(spearman(np.ones(4), np.arange(4.0)))
