@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import re
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -71,10 +72,8 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
 
 
 def _syntax_error_key(text: str, message: str) -> str:
-    """ " at vehicle.mass" for a TOML error at a line that sets a key (a key given twice: tomllib
-    names only the line and column), else ""."""
-    import re
-
+    """Where a TOML error points at a line that sets a key, that key as " at vehicle.mass" (tomllib
+    names only the line and column, of a key given twice too); else ""."""
     at = re.search(r"\(at line (\d+), column \d+\)", message)
     lines = text.splitlines()
     if at is None or not 0 < int(at.group(1)) <= len(lines):
