@@ -151,7 +151,7 @@ def test_robertson_against_radau():
     assert ours.nsteps < 300  # an explicit method would need ~1e6 steps here
 
 
-@pytest.mark.heavy(4)
+@pytest.mark.heavy(1.5)
 def test_van_der_pol_stiff():
     mu = 1000.0
 
@@ -159,7 +159,8 @@ def test_van_der_pol_stiff():
         return np.stack([y[..., 1], mu * (1 - y[..., 0] ** 2) * y[..., 1] - y[..., 0]], -1)
 
     ours = solve(vdp, (0.0, 2000.0), np.array([2.0, 0.0]), rtol=1e-7, atol=1e-9)
-    ref = solve_ivp(vdp, (0.0, 2000.0), [2.0, 0.0], method="Radau", rtol=1e-11, atol=1e-13)
+    # the reference 100 times tighter than ours: at 1e-11 it moves the end value by 4e-13 only
+    ref = solve_ivp(vdp, (0.0, 2000.0), [2.0, 0.0], method="Radau", rtol=1e-9, atol=1e-11)
     assert abs(ours.y[-1, 0] - ref.y[0, -1]) < 1e-4
 
 

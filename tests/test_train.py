@@ -199,7 +199,7 @@ def test_regional_train_monte_carlo_sehb_spread_against_conventional():
     assert np.all(np.abs(h.ratio_grid - 1) < 0.01)
 
 
-@pytest.mark.heavy(5)
+@pytest.mark.heavy(2)
 def test_monte_carlo_is_the_same_in_any_chunking(write):
     path = train_file(
         write,
@@ -207,8 +207,8 @@ def test_monte_carlo_is_the_same_in_any_chunking(write):
         conventional(count=2, t_ab=2.0) + conventional(name="b", t_ab=1.0),
     )
     t = load(path)
-    a = train.monte_carlo(t, 30, seed=7, chunk_size=30)
-    b = train.monte_carlo(t, 30, seed=7, chunk_size=7)
+    a = train.monte_carlo(t, 12, seed=7, chunk_size=12)  # one chunk against three uneven ones
+    b = train.monte_carlo(t, 12, seed=7, chunk_size=5)
     assert np.array_equal(a.conventional.values, b.conventional.values)
     assert a.sehb.to_dict()["spread"] > 0  # conventional cars scatter in both columns
 
