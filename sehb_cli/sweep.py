@@ -660,23 +660,22 @@ def collect(chunk_list: list[Chunk], results: dict[int, list[dict[str, Any]]]) -
 def abandon(pool: Any) -> None:
     """Stop a process pool at once: its queued chunks cancelled, its workers terminated (a worker
     inside a compiled batch would only see an interrupt when the batch returns)."""
+    import concurrent.futures.process as cfp
+
     processes = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)  # before shutdown, which forgets it
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         if process.is_alive():
             process.terminate()
     for process in processes:
         process.join(timeout=1.0)
-    # the pool's manager thread closes its wake-up pipe once its workers are gone; unregister it,
-    # so that the interpreter's exit does not write to that closed pipe (an "Exception ignored in
-    # atexit callback" traceback on stderr, concurrent.futures' own race)
-    import concurrent.futures.process as cfp
-
-    manager = getattr(pool, "_executor_manager_thread", None)
+    # the pool's manager thread closes its wake-up pipe once its workers are gone; unregister the
+    # pipe, so that the interpreter's exit does not write to it closed (an "Exception ignored"
+    # traceback on stderr, concurrent.futures' own race). Alive or not, the manager ends by itself
+    # (it waits on its workers' sentinels), and the interpreter joins it at exit.
     if manager is not None:
         manager.join(timeout=1.0)
-        # alive or not: its workers are gone, so it ends by itself (it waits on their sentinels), and
-        # the interpreter joins it at exit; on a loaded machine it may still be closing that pipe
         getattr(cfp, "_threads_wakeups", {}).pop(manager, None)
 
 

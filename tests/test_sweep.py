@@ -253,3 +253,20 @@ def test_spearman_agrees_with_scipy(ties):
         if np.ptp(x) > 0 and np.ptp(y) > 0:
             assert spearman(x, y) == pytest.approx(spearmanr(x, y).statistic, abs=1e-12)
     assert np.isnan(spearman(np.ones(4), np.arange(4.0)))
+
+
+def test_an_abandoned_pool_leaves_nothing_for_the_exit_to_wake():
+    """``abandon`` unregisters the pool's wake-up pipe, which its manager closes: the interpreter's
+    exit wrote to it closed on a loaded machine (a traceback after Ctrl-C). It read the manager
+    after ``shutdown``, which forgets it, and so never unregistered anything."""
+    import concurrent.futures.process as cfp
+    from concurrent.futures import ProcessPoolExecutor
+
+    from sehb_cli.sweep import abandon
+
+    pool = ProcessPoolExecutor(2)
+    assert pool.submit(pow, 2, 3).result() == 8
+    manager = pool._executor_manager_thread
+    assert manager in cfp._threads_wakeups
+    abandon(pool)
+    assert manager not in cfp._threads_wakeups
