@@ -7,6 +7,10 @@ Importing this module imports numba (about 0.35 s): commands that do not integra
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 from numba import cfunc, njit, types
 
 RHS_SIGNATURE = types.void(
@@ -17,6 +21,66 @@ RHS_SIGNATURE = types.void(
     types.CPointer(types.float64),
 )
 """C signature of a right-hand side or event callback: (t, y, n, p, out)."""
+
+
+COMPILED_SOURCES = ("jit.py", "model/*.py", "physics/*.py", "ode/*.py")
+"""The package's files whose code is compiled into the cached functions, relative to the package."""
+
+
+def compiled_source_digest(root: Path | None = None) -> bytes:
+    """SHA-256 over the files of :data:`COMPILED_SOURCES` under ``root`` (the package), in name
+    order: the stamp that every cached function of the package is checked against."""
+    root = Path(__file__).resolve().parent if root is None else root
+    digest = hashlib.sha256()
+    for path in sorted({p for pattern in COMPILED_SOURCES for p in root.glob(pattern)}):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.digest()
+
+
+def _install_package_stamp() -> None:
+    """Make numba's disk cache follow every compiled source of the package, not one file.
+
+    numba checks a cached function against its own source file only (its stamp): a function
+    that calls, or inlines, one from another module keeps its compiled code when only that
+    other module changes, and an upgrade that changes only ``physics/*.py`` would run the old
+    equations. This puts, in front of numba's own cache locators, one of each kind for the
+    package's files alone, whose stamp also holds :func:`compiled_source_digest`; numba then
+    finds every entry of the package stale when any compiled source changed, and compiles
+    anew. Functions outside the package are left to numba's locators."""
+    try:
+        from numba.core import caching
+    except ImportError:  # pragma: no cover - numba moved its caching module
+        return
+    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)
+    if impl is None or getattr(impl, "_sehb_stamp", False):
+        return
+    root = str(Path(__file__).resolve().parent) + os.sep
+    stamp = compiled_source_digest()
+
+    def package_locator(base):
+        class PackageLocator(base):
+            @classmethod
+            def from_function(cls, py_func, py_file):
+                if not str(Path(py_file).resolve()).startswith(root):
+                    return None
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self):
+                return (super().get_source_stamp(), stamp)
+
+        PackageLocator.__name__ = PackageLocator.__qualname__ = f"Package{base.__name__}"
+        return PackageLocator
+
+    names = ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
+    bases = [getattr(caching, n, None) or getattr(caching, "_" + n, None) for n in names]
+    if any(b is None for b in bases):  # pragma: no cover - numba renamed its locators
+        return
+    impl._locator_classes[:0] = [package_locator(b) for b in bases]
+    impl._sehb_stamp = True
+
+
+_install_package_stamp()
 
 
 def cached_njit(fn=None, **options):

@@ -7,6 +7,7 @@ import math
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,13 +143,14 @@ def test_memory_follows_the_output_grid_not_the_steps():
     assert r.success and r.y.shape == (2, len(SCALES)) and r.nsteps > 5000
 
 
-def _run(env):
+def _run(env, cwd=None):
     return subprocess.run(
         [sys.executable, "-m", "sehb_cli", "simulate", "--step", "5000N", "--friction", "constant", "--json"],
         capture_output=True,
         text=True,
         env={**os.environ, **env},
         timeout=600,
+        cwd=cwd,
     )
 
 
@@ -534,3 +536,60 @@ def test_one_state_table():
     assert [n for _, n in declared] == list(core.STATES) and len(core.STATES) == core.N_STATES == 15
     for i, (constant, name) in enumerate(declared):
         assert getattr(core, constant) == i == brake.INDEX[name]
+
+
+# --- the disk cache follows every compiled source of the package ---------------------------------
+
+
+def test_the_cache_stamp_changes_with_any_compiled_source(tmp_path):
+    """numba stamps a cached function with its own file alone; the package's stamp covers every
+    file compiled into it, so that an edit of physics/*.py alone makes the cache stale."""
+    import shutil
+
+    from sehb_cli import jit
+
+    package = Path(jit.__file__).resolve().parent
+    copy = tmp_path / "sehb_cli"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    before = jit.compiled_source_digest(copy)
+    assert before == jit.compiled_source_digest(package)
+    (copy / "views" / "tables.py").write_text("# not compiled\n")  # a file outside the compiled set
+    assert jit.compiled_source_digest(copy) == before
+    hydraulics = copy / "physics" / "hydraulics.py"
+    hydraulics.write_text(hydraulics.read_text() + "\n# an edit\n")
+    assert jit.compiled_source_digest(copy) != before
+
+
+def test_the_package_functions_are_cached_under_the_package_stamp():
+    from numba.core import caching
+
+    from sehb_cli import jit
+    from sehb_cli.ode import control
+
+    names = [k.__name__ for k in caching.CacheImpl._locator_classes]
+    kinds = ["UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator"]
+    assert names[:3] == ["Package" + k for k in kinds]
+    locator = caching.CompileResultCacheImpl(control.too_small.py_func)._locator
+    assert type(locator).__name__.startswith("Package")
+    assert locator.get_source_stamp()[1] == jit.compiled_source_digest()
+    outside = caching.CompileResultCacheImpl(robertson_py)._locator  # this test file is not the package's
+    assert not type(outside).__name__.startswith("Package")
+
+
+@pytest.mark.slow
+def test_an_edit_of_a_physics_file_alone_recompiles(tmp_path):
+    """End to end, on a copy of the package: a second run loads the cache; after an edit of
+    physics/hydraulics.py only, the next run compiles again instead of running the old code."""
+    import shutil
+
+    from sehb_cli import jit
+
+    package = Path(jit.__file__).resolve().parent
+    shutil.copytree(package, tmp_path / "pkg" / "sehb_cli", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path / "pkg")}
+    assert "compiled in" in _run(env, tmp_path).stderr
+    assert "compil" not in _run(env, tmp_path).stderr
+    hydraulics = tmp_path / "pkg" / "sehb_cli" / "physics" / "hydraulics.py"
+    hydraulics.write_text(hydraulics.read_text() + "\n# an edit\n")
+    again = _run(env, tmp_path)
+    assert again.returncode == 0 and "compiled in" in again.stderr
