@@ -72,3 +72,21 @@ def test_the_stop_s_comparison_fits_80_columns(narrow):
     header = next(i for i, line in enumerate(lines) if line.startswith("SEHB against a conventional"))
     assert lines[header + 1].split() == "friction ┃ SEHB stop ┃ decel. ┃ conv. stop ┃ decel.".split()
     assert any(line.startswith("stop: stopping distance [m]") for line in lines[header:])
+
+
+@pytest.mark.parametrize("spec", [None, str(PROTOTYPE.parent.parent / "examples" / "metro-car-minimal.toml")])
+def test_the_sizing_report_cites_every_origin_in_full(narrow, spec):
+    """`sehb size` at 80 columns: no value, unit or origin cut short. A long origin (a fitted
+    value's interval, a choice's reason) is a numbered note under its table, given whole."""
+    lines = narrow(80, "size", *([spec] if spec else []))
+    text = " ".join(" ".join(lines).split())
+    if spec is None:
+        stiffness = next(line for line in lines if line.startswith("Calliper and disc stiffness"))
+        note = re.search(r"fitted \[(\d)\]", stiffness)
+        assert note, stiffness
+        assert (
+            f"[{note[1]}] fitted (sensitivity to the events' tolerances 2.99 kN/mm to 7.17 kN/mm; "
+            "fig10-events.toml)" in text
+        )
+    else:
+        assert "so that the cooled accumulator gives all it holds)" in text

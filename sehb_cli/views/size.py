@@ -46,19 +46,38 @@ def render_sizing(
 
     for group, title in GROUPS:
         table = Table(title=title, title_justify="left", show_edge=False, pad_edge=False, expand=False)
-        table.add_column("quantity", style="bold", no_wrap=True)
-        table.add_column("value", justify="right", no_wrap=True)
+        table.add_column("quantity", style="bold", ratio=1)  # the one column that wraps
+        table.add_column("value", justify="right", no_wrap=True, min_width=6)
         table.add_column("unit", no_wrap=True)
-        table.add_column("from", style="dim")
+        table.add_column("from", style="dim", no_wrap=True)
+        footnotes: list[str] = []
         for quantity in result.quantities.values():
             if quantity.group == group:
                 number, unit = engineering(quantity.value, quantity.unit, quantity.name)
-                table.add_row(quantity.label, number, unit, quantity.source)
+                table.add_row(quantity.label, number, unit, source_cell(quantity.source, footnotes))
         console.print(table)
+        for k, source in enumerate(footnotes, start=1):
+            console.print(Text(f"[{k}] {source}", style="dim"))
 
     console.print(checks_table(result.checks))
     notes(console, result.notices)
     console.print(verdict(result.checks))
+
+
+SOURCE_WIDTH = 18
+"""The widest origin the "from" column shows whole; a longer one is shown by its head and a note
+under the table, so that a table fits 80 columns without cutting or wrapping what it cites."""
+
+
+def source_cell(source: str, footnotes: list[str]) -> str:
+    """The "from" cell of ``source``: itself when short, else its head (before the first
+    parenthesis) and a note number, ``source`` then kept in ``footnotes`` (once)."""
+    if len(source) <= SOURCE_WIDTH:
+        return source
+    if source not in footnotes:
+        footnotes.append(source)
+    head = source.split(" (", 1)[0]
+    return f"{head} [{footnotes.index(source) + 1}]"
 
 
 def design_document(result: SizingResult, source: str) -> dict[str, Any]:
