@@ -162,6 +162,33 @@ def evaluate(spec: Spec | Design, source: str = "") -> DesignResult:
                     ),
                 )
             )
+            if not math.isnan(stab.gain_max_hold):  # the bound over the longest stop (its drift, its hold)
+                hold = stab.gain_max_hold
+                hold_margin = min(stab.margin_min, stab.margin_max_hold)
+                hint = (
+                    f"controller.gain <= {hold / req.min_gain_margin:.3g} 1/N (the bound over the stop "
+                    f"{hold:.3g}, set by the {stab.decided_by} test, over min_gain_margin "
+                    f"{req.min_gain_margin:g})"
+                    if hold > 0
+                    else "no gain holds over the stop: valve.leakage lower, a larger "
+                    'support_cylinder.chamber_volume, or [valve] kind = "2/2 switching" '
+                    "(sehb check-stability)"
+                )
+                result.requirements.append(
+                    Requirement.from_check(
+                        "stability",
+                        Check.of(
+                            "gain_margin_hold",
+                            hold_margin if math.isfinite(hold_margin) else 1e12,
+                            ">=",
+                            req.min_gain_margin,
+                            "1",
+                            f"Gain margin over the stop ({stab.hold.horizon:.1f} s), min(K/K_min, K_hold/K)",
+                            "check-stability",
+                            hint=hint,
+                        ),
+                    )
+                )
         steps = req.steps if req.steps else [sized.value("support_force")]
         for force in steps:
             # the spec's own friction, and the top of its friction band, where the loop gain and the

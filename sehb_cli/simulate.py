@@ -505,7 +505,9 @@ def response_metrics(
     its end stops of chamber A and B) the piston's drift over the tail is measured
     (:func:`sehb_cli.verdicts.stroke_metrics`): ``drift_rate`` [m/s, positive towards A's stop],
     ``stroke_reserve`` at the end [m] and ``hold_time``, the reserve over the drift [s] (None: no
-    drift towards the stop)."""
+    drift towards the stop), and the hunting test of a stop's hold over the step's hold (from
+    :data:`sehb_cli.verdicts.HOLD_DELAY` after 90 % to the end): ``hold_hunting_peak_to_peak`` (a
+    fraction of the step; None where the force never reached 90 %) and ``hold_hunting_worst_at``."""
     force = signals["support_force"]
     braking = signals["support_force_total"]
     t10 = _first_crossing(t, force, 0.1 * step)
@@ -531,6 +533,16 @@ def response_metrics(
         )
         hold = {k: held[k] for k in ("drift_rate", "drift_horizon", "stroke_reserve")}
         hold["hold_time"] = verdicts.hold_time(held["stroke_reserve"], held["drift_rate"])
+        # the hunting test of a stop's hold, over the same window of the step: from
+        # verdicts.HOLD_DELAY after the force first reaches 90 % to the end of the run
+        hold_from = (t90 + verdicts.HOLD_DELAY) if t90 is not None else None
+        if hold_from is not None and hold_from < t[-1]:
+            hunt = verdicts.hunting(t, [force, braking], step, hold_from, float(t[-1]))
+            hold["hold_hunting_peak_to_peak"] = hunt["hunting_peak_to_peak"]
+            hold["hold_hunting_worst_at"] = hunt["hunting_worst_at"]
+        else:
+            hold["hold_hunting_peak_to_peak"] = None
+            hold["hold_hunting_worst_at"] = None
     return {
         "time_to_contact": events.get("contact"),
         "time_to_breakaway": events.get("breakaway"),

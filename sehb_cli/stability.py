@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from sehb_cli import verdicts
 from sehb_cli.errors import ValidityError
 from sehb_cli.model.brake import INDEX, N_STATES, STATES, BrakeModel
 from sehb_cli.model.core import STRIBECK_VELOCITY
@@ -267,6 +268,22 @@ class StabilityResult:
     robustness: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     """The bound at each end of each uncertain value's range, at the worst point, the values
     that move it most first (:func:`robustness`)."""
+    provenance: dict[str, str] | None = None
+    """Where each of the spec's values came from (:attr:`sehb_cli.resolved.Design.provenance`):
+    the values the verdict holds on; None where not known."""
+    band: float = math.nan
+    """The settling band of the steady test, a fraction of the step (requirements.settling_band)."""
+
+    @property
+    def values(self) -> dict[str, list[str]] | None:
+        """The spec's fields whose values were fitted and those chosen (not printed in the paper,
+        not stated in the spec): what the verdict holds on beyond the printed and stated values."""
+        if self.provenance is None:
+            return None
+        return {
+            kind: sorted(k for k, v in self.provenance.items() if v.startswith(prefix))
+            for kind, prefix in (("fitted", "fitted"), ("chosen", "choice"))
+        }
 
     @property
     def robust_verdict(self) -> str | None:
@@ -300,7 +317,7 @@ class StabilityResult:
 
     @property
     def decided_by(self) -> str | None:
-        """The test that set :attr:`gain_max_hold`: "steady" or "drift"."""
+        """The test that set :attr:`gain_max_hold`: "steady", "drift" or "hold hunting"."""
         worst = self.worst_hold
         return worst.hold_decided_by if worst is not None else None
 
@@ -397,6 +414,15 @@ class StabilityResult:
             "robustness": self.robustness,
             "robust_verdict": self.robust_verdict,
             "margin_range": self.margin_range,
+            "margin_range_hold": self.margin_range_hold,
+            "values": self.values,
+            "steady_definition": {
+                "settling_band": self.band,
+                "peak_to_peak": verdicts.OSCILLATION_THRESHOLD,
+                "tail": VERIFY_T_END * 0.25,
+                "step": VERIFY_T_END,
+                "hold_from_90_percent": verdicts.HOLD_DELAY,
+            },
             "notices": self.notices,
         }
 
@@ -407,10 +433,25 @@ class StabilityResult:
 
     @property
     def margin_range(self) -> list[float] | None:
-        """[least, greatest] K_max / K over the uncertain values' ranges and the nominal value."""
+        """[least, greatest] K_max / K over the uncertain values' ranges and the nominal value
+        (the steady test's bound)."""
         if not self.robustness:
             return None
         bounds = [self.gain_max] + [r[f"gain_max_{e}"] for r in self.robustness for e in ("low", "high")]
+        return [min(bounds) / self.gain, max(bounds) / self.gain]
+
+    @property
+    def margin_range_hold(self) -> list[float] | None:
+        """[least, greatest] of the bound over the stop over K, over the uncertain values' ranges
+        and the nominal value (None: not computed, or the drift not judged)."""
+        if not self.robustness or math.isnan(self.gain_max_hold):
+            return None
+        bounds = [self.gain_max_hold] + [
+            r[f"gain_max_hold_{e}"]
+            for r in self.robustness
+            for e in ("low", "high")
+            if not math.isnan(r.get(f"gain_max_hold_{e}", math.nan))
+        ]
         return [min(bounds) / self.gain, max(bounds) / self.gain]
 
     def _hold_dict(self) -> dict[str, Any] | None:
@@ -602,13 +643,31 @@ class HoldTest:
         return cls(v / d, spec.requirements.min_stroke_reserve, v, d)
 
     def judge(self, metrics: dict[str, Any]) -> tuple[bool, float | None, float]:
-        """(passes, drift rate [m/s], drift allowed [m/s]) of one run: the drift towards the loaded
-        end stop over :attr:`horizon` within the stroke reserve less :attr:`min_reserve` of the
-        stroke (a drift away from it passes; no stroke left fails)."""
+        """(passes, drift rate [m/s], drift allowed [m/s]) of one run: it passes where
+        :meth:`failed_by` finds nothing."""
+        rate, allowed, _ = self._drift(metrics)
+        return self.failed_by(metrics) is None, rate, allowed
+
+    def _drift(self, metrics: dict[str, Any]) -> tuple[float | None, float, float]:
         rate, reserve, stroke = metrics["drift_rate"], metrics["stroke_reserve"], metrics["stroke_a"]
         usable = (reserve if reserve is not None else 0.0) - self.min_reserve * stroke
-        allowed = usable / self.horizon
-        return bool(usable > 0 and (rate is None or rate <= allowed)), rate, allowed
+        return rate, usable / self.horizon, usable
+
+    def failed_by(self, metrics: dict[str, Any]) -> str | None:
+        """The test over the stop that one run fails, or None: "drift", the drift towards the
+        loaded end stop over :attr:`horizon` beyond the stroke reserve less :attr:`min_reserve` of
+        the stroke (a drift away from it passes; no stroke left fails); "hold hunting", the stop's
+        own hunting test (:func:`sehb_cli.verdicts.hunting`, the step's steady threshold in every
+        0.5 s window) over the run's hold, from :data:`sehb_cli.verdicts.HOLD_DELAY` after the force
+        first reaches 90 %: a stop's hold starts there too, so a ring that the steady test's tail
+        no longer sees fails the stop as it fails here."""
+        rate, allowed, usable = self._drift(metrics)
+        if not (usable > 0 and (rate is None or rate <= allowed)):
+            return "drift"
+        hunt = metrics.get("hold_hunting_peak_to_peak")
+        if hunt is not None and hunt > verdicts.OSCILLATION_THRESHOLD:
+            return "hold hunting"
+        return None
 
 
 @dataclass(frozen=True)
@@ -651,7 +710,7 @@ class VerifiedPoint:
     """The bound over the stop: the largest gain that passes both tests, min(gain_max,
     gain_max_drift), [1/N]; NaN where the drift is not judged."""
     hold_decided_by: str = ""
-    """The test that set ``gain_max_hold``: "steady" or "drift"."""
+    """The test that set ``gain_max_hold``: "steady", "drift" or "hold hunting"."""
     drift_rate: float = math.nan
     """The piston's drift at ``gain_max_hold`` (or, where no gain passes, at the lowest gain tried),
     [m/s], positive towards the loaded end stop; measured over the run's tail."""
@@ -887,6 +946,9 @@ def _with_hold(
             best = (bound, lo_d if math.isfinite(hi_d) else steady, hi_d, by, tried)
     assert best is not None
     bound, lo_d, hi_d, by, tried = best
+    if by == "drift":  # the failure above the bound: the drift, or the hunting in the hold
+        failing = [m for g, ok, m in tried if g == hi_d and not ok]
+        by = (hold.failed_by(failing[0]) or "drift") if failing else by
     at = [t for t in tried if t[0] == bound] or sorted(tried, key=lambda t: t[0])[:1]
     gain, _, metrics = at[0]
     _, rate, allowed = hold.judge(metrics)
@@ -1108,9 +1170,12 @@ def _hold_notices(
         f"the drift measured over the last {VERIFY_T_END * 0.25:g} s of each {VERIFY_T_END:g} s run, "
         f"extrapolated over the longest stop, {hold.horizon:.1f} s ({hold.speed * 3.6:.0f} km/h at "
         f"{hold.deceleration:.2f} m/s^2), within the stroke reserve less "
-        f"{hold.min_reserve * 100:g} % of the stroke (requirements.min_stroke_reserve)"
+        f"{hold.min_reserve * 100:g} % of the stroke (requirements.min_stroke_reserve); hold hunting "
+        f"test: the stop's own, under {verdicts.OSCILLATION_THRESHOLD * 100:g} % peak-to-peak in every "
+        f"{verdicts.HUNTING_WINDOW:g} s window from {verdicts.HOLD_DELAY:g} s after the force reaches 90 % "
+        "to the end of the run"
     )
-    out = [f"drift test: {horizon}"]
+    out = [f"tests over the stop: {horizon}"]
     if worst.gain_max_hold > 0:
         out.append(
             f"over the stop the bound is {worst.gain_max_hold:.3g} 1/N, set by the {worst.hold_decided_by} "
@@ -1123,7 +1188,7 @@ def _hold_notices(
     out.append(
         f"no gain holds the brake over the stop at {_point_words(worst)}: the bound over the stop does "
         f"not exist at valve.leakage {leakage * LEAKAGE_UNIT:.3g} l/(min*bar) per edge; at "
-        f"{worst.drift_gain:.3g} 1/N the piston drifts {rate * 1e3:+.2f} mm/s "
+        f"{worst.drift_gain:.3g} 1/N (the lowest gain tried) the piston drifts {rate * 1e3:+.2f} mm/s "
         f"({worst.drift_allowed * 1e3:.2f} mm/s allowed), {worst.stroke_reserve * 1e3:.1f} mm of stroke "
         f"left at the end of the {VERIFY_T_END:g} s step{held}"
     )
@@ -1308,6 +1373,8 @@ def check(
         leak_free=leak_free,
         leakage=spec.valve.leakage,
         robustness=rows,
+        provenance=design.provenance,
+        band=spec.requirements.settling_band,
     )
     if not result.self_energising:
         notices.insert(

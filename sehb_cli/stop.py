@@ -51,7 +51,7 @@ BUILD_UP_LEVELS = (0.1, 0.9)
 t_e = t_a + t_b / 2, t_a from the command to the first level, t_b between the levels)."""
 SAMPLE_BUILD_UP = 1e-3
 """Sampling over the first second of braking (force build-up), [s]."""
-RIPPLE_DELAY = 0.5
+RIPPLE_DELAY = verdicts.HOLD_DELAY
 """The force deviation is measured from this long after the 90 % force on (past the build-up's
 overshoot), [s]."""
 SAMPLE_BRAKING = 1e-2

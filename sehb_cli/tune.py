@@ -321,6 +321,15 @@ def tune(
             raise ValidityError(
                 f"{label}: no gain settles anywhere in the envelope; check the hardware first"
             )
+        hold = result.gain_max_hold  # the bound over the stop: the drift and the hold's hunting
+        if hold > 0 and hold < upper:
+            upper = hold
+        elif hold == 0 and not any("holds over the stop" in n for n in notices):
+            notices.append(
+                "no gain holds the brake over the stop (sehb check-stability: the piston drifts onto its "
+                "end stop); tuned on the steady bound alone: the hardware needs changing "
+                '(valve.leakage, support_cylinder.chamber_volume, or [valve] kind = "2/2 switching")'
+            )
         say(f"{short}: the least gain that settles within {settle:g} s")
         perf, k_good = performance_range(trial, points, upper, settle)
         slow_cases[label] = list(LAST_SLOW)

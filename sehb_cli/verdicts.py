@@ -31,6 +31,9 @@ oscillates, [-] (the step's definition of steady, :data:`sehb_cli.simulate.OSCIL
 END_STOP_THRESHOLD = 0.01
 """End-stop force, as a fraction of the reference, above which the piston counts as on its end
 stop, [-] (the step's definition, :data:`sehb_cli.simulate.END_STOP_THRESHOLD`)."""
+HOLD_DELAY = 0.5
+"""A hold starts this long after the force first reaches 90 % of its reference (past the
+build-up's overshoot), [s]: a stop's hold and the hold of a verification step alike."""
 DRIFT_MIN_SPAN = 0.05
 """Shortest horizon over which a drift rate is fitted, [s]; shorter: no rate."""
 

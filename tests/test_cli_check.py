@@ -63,9 +63,12 @@ def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     assert run.code == ExitCode.OK, run.err
     (design,) = json.loads(run.out)["designs"]
     hold = ["stop.hold_end_stop", "stop.hold_force", "stop.hold_hunting", "stop.stopping_distance"]
-    hold += ["stop.stroke_reserve"]
+    hold += ["stop.stroke_reserve", "gain_margin_hold"]
     sizing = ["accumulator_retraction", "accumulator_retraction_pressure", "support_chamber_volume"]
     assert design["passed"] and sorted(design["known_failures"]) == sorted([*sizing, *hold])
+    # the stability group judges the bound over the stop as check-stability does (no gain holds)
+    (margin_hold,) = [r for r in design["requirements"] if r["name"] == "gain_margin_hold"]
+    assert margin_hold["group"] == "stability" and margin_hold["value"] == 0.0 and not margin_hold["passed"]
     (retraction,) = [r for r in design["requirements"] if r["name"] == "accumulator_retraction"]
     assert not retraction["passed"] and retraction["value"] < retraction["limit"]
     assert "fitted to Fig. 10" in retraction["known_failure"]

@@ -211,3 +211,66 @@ def test_the_leaky_lower_bound_is_where_the_closed_loop_pole_crosses_zero(leakag
         assert pole == pytest.approx(v_qdp * (kappa - 1) / c_h)
     else:
         assert pole == pytest.approx((v_qdp * (kappa - 1) + leakage * (kappa - 2)) / c_h)
+
+
+# --- the hold's hunting: the stop's own test over the verification step's hold ---------------------
+
+
+def test_the_hold_test_fails_a_ring_in_the_hold_that_the_tail_no_longer_sees():
+    """A run passes the tests over the stop only where it passes the drift test and the stop's own
+    hunting test over its hold (verdicts.hunting from HOLD_DELAY after 90 %): the failing test is
+    named, the drift first."""
+    hold = HoldTest(horizon=20.0, min_reserve=0.1)
+    ringing = {**_metrics(0.1e-3, 0.020), "hold_hunting_peak_to_peak": 0.0065}
+    assert hold.failed_by(ringing) == "hold hunting" and not hold.judge(ringing)[0]
+    calm = {**ringing, "hold_hunting_peak_to_peak": 0.0045}
+    assert hold.failed_by(calm) is None and hold.judge(calm)[0]
+    both = {**ringing, "drift_rate": 2e-3}
+    assert hold.failed_by(both) == "drift"
+
+
+def test_a_step_reports_the_stop_s_hunting_test_over_its_hold():
+    """The printed chain, leak-free, at 4.5e-4 1/N and mu 0.647: steady in the tail of the 2 s step,
+    but its ring decays slowly and the first 0.5 s window of the hold (from 0.5 s after 90 %) is
+    over 0.5 % peak-to-peak, as the stop's hold_hunting finds it (0.65 % there)."""
+    from conftest import PROTOTYPE, with_leakage
+
+    from sehb_cli import simulate, verdicts
+
+    spec = with_leakage(load_spec(PROTOTYPE.parent / "ifas-prototype-printed.toml").spec)
+    options = simulate.StepOptions(step=6073.0, t_end=2.0, gain=4.5e-4, mu=0.647, friction="constant")
+    m = simulate.step_response(spec, options).metrics
+    assert m["steady"] and m["tail_peak_to_peak"] < verdicts.OSCILLATION_THRESHOLD
+    assert m["hold_hunting_peak_to_peak"] > verdicts.OSCILLATION_THRESHOLD
+    assert m["hold_hunting_worst_at"] < 1.5
+
+
+@pytest.mark.slow
+def test_the_bound_over_the_stop_agrees_with_the_stop_s_hunting_test(sehb, write):
+    """End to end on the printed chain, leak-free: check-stability's bound over the stop is set by
+    the hold's hunting, below the steady bound; a stop at 0.97 times it passes every check, one at
+    the steady bound fails hold_hunting."""
+    from conftest import PROTOTYPE
+
+    text = (PROTOTYPE.parent / "ifas-prototype-printed.toml").read_text()
+    start = text.index("\nleakage = ")
+    text = text[:start] + '\nleakage = "0 l/(min*bar)"' + text[text.index("\n", start + 1) :]
+    path = write(text)
+    doc = json.loads(sehb("check-stability", path, "--json").out)
+    bound, steady = doc["gain_max_hold"], doc["gain_max_steady"]
+    assert doc["decided_by"] == "hold hunting" and bound < steady
+    mu = doc["hold"]["mu"]
+    common = ("stop", path, "--mu", f"{mu:.4f}", "--no-compare", "--json")
+    ok = sehb(*common, "--gain", f"{0.97 * bound:.4e} 1/N")
+    assert ok.code == 0, [c for c in json.loads(ok.out)["checks"] if not c["passed"]]
+    bad = sehb(*common, "--gain", f"{steady:.4e} 1/N")
+    failed = {c["name"] for c in json.loads(bad.out)["checks"] if not c["passed"]}
+    assert bad.code == 1 and "hold_hunting" in failed
+
+
+def test_bounds_are_printed_rounded_towards_what_was_verified():
+    from sehb_cli.views.stability import down, up
+
+    assert down(1.355e-3) == "0.00135" and up(1.355e-3) == "0.00136"
+    assert down(2.986e-3) == "0.00298" and down(4.0e-4) == "0.0004" and up(3.7e-6) == "3.7e-06"
+    assert down(0.0) == "0"

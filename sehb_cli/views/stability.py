@@ -24,6 +24,11 @@ def render_stability(console: Console, result, source: str) -> None:
         f"{result.force_range[0]:,.0f} to {result.force_range[1]:,.0f} N, travel: {', '.join(result.sides)}"
     )
     verified = bool(result.verified)
+    if verified:
+        console.print(_definition_words(result), style="dim")
+    values = _values_words(result)
+    if values:
+        console.print(values, style="dim")
     console.print(interval_table(result))
     if verified:
         console.print(verified_table(result))
@@ -64,6 +69,57 @@ def render_stability(console: Console, result, source: str) -> None:
     _verdict(console, result)
 
 
+def down(x: float) -> str:
+    """An upper bound to three digits, rounded down (never above what was verified)."""
+    if not (x > 0 and math.isfinite(x)):
+        return f"{x:.3g}"
+    scale = 10.0 ** (math.floor(math.log10(x)) - 2)
+    return f"{math.floor(x / scale * (1 + 1e-12)) * scale:.3g}"
+
+
+def up(x: float) -> str:
+    """A lower bound to three digits, rounded up (never below what was found)."""
+    if not (x > 0 and math.isfinite(x)):
+        return f"{x:.3g}"
+    scale = 10.0 ** (math.floor(math.log10(x)) - 2)
+    return f"{math.ceil(x / scale * (1 - 1e-12)) * scale:.3g}"
+
+
+def _definition_words(result) -> str:
+    """What the verified bounds test, and over what horizon."""
+    from sehb_cli import stability, verdicts
+
+    t_end = stability.VERIFY_T_END
+    words = (
+        f"steady: at the end of a {t_end:g} s step the measured force within +-{result.band * 100:g} % of "
+        f"it and under {verdicts.OSCILLATION_THRESHOLD * 100:g} % peak-to-peak in the last "
+        f"{t_end * 0.25:g} s; bounds bracketed to {(stability.VERIFY_RESOLUTION - 1) * 100:.0f} % "
+        "(the largest gain found to pass)"
+    )
+    if result.hold is not None:
+        words += (
+            f"; over the stop also: the drift over {result.hold.horizon:.1f} s within the stroke reserve "
+            f"and no hunting from {verdicts.HOLD_DELAY:g} s after 90 % force"
+        )
+    return words
+
+
+def _values_words(result) -> str | None:
+    """The values the verdict holds on beyond the printed and stated ones."""
+    values = result.values
+    if values is None or not (values["fitted"] or values["chosen"]):
+        return None
+    parts = []
+    if values["fitted"]:
+        parts.append(f"fitted {', '.join(values['fitted'])}")
+    if values["chosen"]:
+        parts.append(f"{len(values['chosen'])} chosen")
+    return (
+        f"on the spec's values: {'; '.join(parts)}; the rest printed or stated (sehb size gives each "
+        "origin; the ranges below move the bound)"
+    )
+
+
 def _verdict(console: Console, result) -> None:
     """The verdict line: stable and holding over the stop, steady only, or why not."""
     ok_min, ok_max = result.margin_min >= 1, result.margin_max >= 1
@@ -73,10 +129,10 @@ def _verdict(console: Console, result) -> None:
         console.print(
             Text(
                 f"stable over the whole envelope: K_R = {result.gain:.3g} 1/N lies inside "
-                f"[{result.gain_min:.3g}, {result.gain_max:.3g}]"
+                f"[{up(result.gain_min)}, {down(result.gain_max)}]"
                 + (
                     f" ({steady_words}) and holds over the stop (drift within the stroke reserve over "
-                    f"{result.hold.horizon:.1f} s) up to {result.gain_max_hold:.3g}"
+                    f"{result.hold.horizon:.1f} s) up to {down(result.gain_max_hold)}"
                     if hold
                     else ""
                 ),
@@ -88,13 +144,13 @@ def _verdict(console: Console, result) -> None:
         what = (
             f"no gain holds over the stop at {_point_text(worst)}"
             if result.gain_max_hold <= 0
-            else f"the gain is above the bound over the stop, {result.gain_max_hold:.3g} 1/N, set by the "
+            else f"the gain is above the bound over the stop, {down(result.gain_max_hold)} 1/N, set by the "
             f"{result.decided_by} test at {_point_text(worst)}"
         )
         console.print(
             Text(
                 f"steady but does not hold over the stop (K_R = {result.gain:.3g} 1/N, {steady_words} up "
-                f"to {result.gain_max:.3g} 1/N): {what}; the piston drifts "
+                f"to {down(result.gain_max)} 1/N): {what}; the piston drifts "
                 f"{worst.drift_rate * 1e3:+.2f} mm/s, "
                 f"{worst.drift_allowed * 1e3:.2f} mm/s allowed over {result.hold.horizon:.1f} s",
                 style="bold red",
@@ -130,10 +186,16 @@ def _robust_line(console: Console, result) -> None:
         return
     lo, hi = result.margin_range
     passes = result.robust_verdict.startswith("passes")
+    hold = result.margin_range_hold
+    over_stop = (
+        f"; over the stop, bound / K_R {hold[0]:.2f} to {hold[1]:.2f}"
+        if hold is not None and hold[1] > 0
+        else ("; over the stop no gain holds at any end" if hold is not None else "")
+    )
     console.print(
         Text(
             f"over the plausible ranges of the values the paper does not fix (steady test): K_R "
-            f"{result.robust_verdict}; margin K_max / K_R {lo:.2f} to {hi:.2f}",
+            f"{result.robust_verdict}; margin K_max / K_R {lo:.2f} to {hi:.2f}{over_stop}",
             style="bold green" if passes else "bold red",
         )
     )
