@@ -75,7 +75,7 @@ def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     (margin,) = [r for r in design["requirements"] if r["name"] == "gain_margin"]
     assert margin["passed"] and margin["value"] > 2.5  # the paper's gain, stable once calibrated
     suite = ET.parse(junit).getroot().find("testsuite")
-    assert int(suite.get("skipped")) == 8 and int(suite.get("failures")) == 0
+    assert int(suite.get("skipped")) == 9 and int(suite.get("failures")) == 0
     skipped = {c.get("name") for c in suite.findall("testcase") if c.find("skipped") is not None}
     assert skipped == {*(f"sizing: {name}" for name in sizing), *(f"stop: {name}" for name in hold)}
     # the report of the same result, rendered as the command renders it
