@@ -77,7 +77,8 @@ def test_prototype_known_failure_is_reported_not_failing(sehb, tmp_path):
     suite = ET.parse(junit).getroot().find("testsuite")
     assert int(suite.get("skipped")) == 9 and int(suite.get("failures")) == 0
     skipped = {c.get("name") for c in suite.findall("testcase") if c.find("skipped") is not None}
-    assert skipped == {*(f"sizing: {name}" for name in sizing), *(f"stop: {name}" for name in hold)}
+    stops = (f"stop: {name}" for name in hold if name != "gain_margin_hold")
+    assert skipped == {*(f"sizing: {name}" for name in sizing), *stops, "stability: gain_margin_hold"}
     # the report of the same result, rendered as the command renders it
     from rich.console import Console
 
