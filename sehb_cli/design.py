@@ -6,6 +6,14 @@ cylinders from ISO 3320 (as ``sehb size`` chooses them: the smallest supporting 
 ``max_pressure``, the smallest actuator bore meeting Eq. 1 at mu_min) and the actuator spring (the
 moment-balance force of Eq. 11 with :data:`SPRING_RESERVE`); whatever the spec gives is fixed.
 
+The valve's kind too, where the spec leaves ``[valve] kind`` out (:data:`VALVE_KINDS`): the 4/3
+proportional valve's candidates come first, the four 2/2 seat valves' (:data:`SEAT_CATALOGUE`)
+after them, so the seat valves are the design only when no 4/3 candidate passes; that is where
+the spool's leakage empties the supporting chamber over the stop (the sizing's
+``support_chamber_volume``, with the leakage over the longest stop, or the gate's stop checks
+of the hold). A seat-valve candidate has no gain to tune: its switching law is chosen from
+:data:`SWITCHING_LAWS` (where the spec leaves the law open) by :func:`choose_law`.
+
 Objective, stated: the smallest valve (nominal flow, then bandwidth), then the smallest supporting
 cylinder, then the lowest supporting pressure of the sizing, with every requirement of
 ``sehb check`` met, each margin at least its ``requirements.min_*``. Besides the bore sizing chooses
@@ -46,6 +54,34 @@ VALVE_CATALOGUE = (
 )
 """Proportional valves searched: (nominal flow [l/min] per metering edge at the spec's rated drop,
 natural frequency [Hz]); 2 l/min at 30 Hz is the paper's valve."""
+VALVE_KINDS = ("4/3 proportional", "2/2 switching")
+"""Valve kinds searched where the spec leaves ``[valve] kind`` out, in the order they are judged:
+the paper's 4/3 valve first (one valve, a continuous law whose gain margin is verified, no wear
+counted in switchings), then the four seat valves its Sec. 1 and 4.1 name as the next step."""
+SEAT_CATALOGUE = (1.0, 2.0, 4.0, 8.0)
+"""Seat valves searched: the nominal flow of one fully open seat valve [l/min] at the spec's
+``seat_pressure_drop`` (the same flows as :data:`VALVE_CATALOGUE`'s edges up from 4 l/min; the
+seat valves' timing and rating are the spec's)."""
+SWITCHING_LAWS = (
+    {"switching_law": "three-level", "deadband": 0.02, "hysteresis": 0.01},
+    {"switching_law": "three-level", "deadband": 0.03, "hysteresis": 0.02},
+    {"switching_law": "three-level", "deadband": 0.04, "hysteresis": 0.03},
+)
+"""Switching laws tried for a seat-valve candidate ([controller] fields): the three-level law at
+deadbands of 2, 3 and 4 % of the reference, each closing the valves once the error is back within
+1 % (below 2 % the prototype's force cycles, ``sehb check-stability``; above 4 % the hold's
+force deviation nears the gate's 5 %)."""
+DESIGN_CHOSEN = (
+    "valve.kind",
+    "valve.seat_nominal_flow",
+    "controller.switching_law",
+    "controller.deadband",
+    "controller.hysteresis",
+)
+"""Fields the printed prototype does not state (each takes its model default) that the design
+chooses where the spec does not state them either: the command layer adds those a spec leaves out
+to the ``defaults`` it passes."""
+LAW_FIELDS = ("controller.switching_law", "controller.deadband", "controller.hysteresis")
 BUILD_UP_SHARE = 0.75
 """A candidate whose build-up with the valve wide open takes more than this share of the settling
 time is not tuned: the closed loop needs the rest to settle. A coarse filter, set to reject only
@@ -79,7 +115,9 @@ class Candidate:
 
     gear_ratio: float
     valve_flow: float
+    """The 4/3 valve's nominal flow per metering edge, or one seat valve's, [m^3/s]."""
     valve_frequency: float
+    """The 4/3 valve's natural frequency, or the seat valves' max switching frequency, [Hz]."""
     support: tuple[float, float] | None = None
     actuator: tuple[float, float] | None = None
     spring_force: float | None = None
@@ -95,12 +133,24 @@ class Candidate:
     """The candidate's resolved spec (with its tuned controller once it passed)."""
     design: Any = field(default=None, repr=False)
     """The candidate resolved once (:class:`~sehb_cli.resolved.Design`), for every stage it meets."""
+    valve_kind: str = "4/3 proportional"
+    laws: list[dict[str, Any]] = field(default_factory=list)
+    """Seat valves: each switching law tried on the stop (its fields, passed, the busiest valve's
+    switchings in the stop, the reason it fell), in the order :func:`choose_law` ranks them."""
+
+    @property
+    def switching(self) -> bool:
+        return self.valve_kind == "2/2 switching"
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "gear_ratio": self.gear_ratio,
+            "valve_kind": self.valve_kind,
             "valve_nominal_flow": self.valve_flow,
-            "valve_natural_frequency": self.valve_frequency,
+            "valve_natural_frequency": None if self.switching else self.valve_frequency,
+            "seat_nominal_flow": self.valve_flow if self.switching else None,
+            "max_switching_frequency": self.valve_frequency if self.switching else None,
+            "switching_laws": list(self.laws),
             "support_cylinder": list(self.support) if self.support else None,
             "actuator": list(self.actuator) if self.actuator else None,
             "spring_force": self.spring_force,
@@ -144,7 +194,8 @@ class DesignResult:
 
 OBJECTIVE = (
     "smallest valve (nominal flow, then bandwidth), then smallest supporting cylinder, then lowest "
-    "supporting pressure; every requirement of sehb check met"
+    "supporting pressure; the 4/3 valve before the four 2/2 seat valves; every requirement of sehb "
+    "check met"
 )
 
 
@@ -184,12 +235,16 @@ def candidates(
     sections: tuple[str, ...],
     ratios: tuple[float, ...] = GEAR_RATIOS,
     valves: tuple[tuple[float, float], ...] = VALVE_CATALOGUE,
+    seats: tuple[float, ...] = SEAT_CATALOGUE,
 ) -> tuple[list[Candidate], list[str]]:
-    """Every candidate the free fields allow, sized and ranked by the objective."""
+    """Every candidate the free fields allow, sized and ranked by the objective (the 4/3 valve's
+    before the seat valves' where the kind is open)."""
     fixed = []
     free_ratio = _free(spec, defaults, sections, "calliper.gear_ratio")
     free_flow = _free(spec, defaults, sections, "valve.nominal_flow")
     free_freq = _free(spec, defaults, sections, "valve.natural_frequency")
+    free_kind = _free(spec, defaults, sections, "valve.kind")
+    free_seat = _free(spec, defaults, sections, "valve.seat_nominal_flow")
     free_support = _free(spec, defaults, sections, "support_cylinder.bore")
     free_actuator = _free(spec, defaults, sections, "actuator.bore")
     free_spring = _free(spec, defaults, sections, "actuator.spring_force")
@@ -198,10 +253,13 @@ def candidates(
         for part in set(CHAIN_FIELDS.values())
         if all(_free(spec, defaults, sections, f) for f, p in CHAIN_FIELDS.items() if p == part)
     }
+    kinds = VALVE_KINDS if free_kind else (spec.valve.kind,)
     for path, free in (
         ("calliper.gear_ratio", free_ratio),
-        ("valve.nominal_flow", free_flow),
-        ("valve.natural_frequency", free_freq),
+        ("valve.kind", free_kind),
+        ("valve.nominal_flow", free_flow or "4/3 proportional" not in kinds),
+        ("valve.natural_frequency", free_freq or "4/3 proportional" not in kinds),
+        ("valve.seat_nominal_flow", free_seat or "2/2 switching" not in kinds),
         ("support_cylinder.bore", free_support),
         ("actuator.bore", free_actuator),
         ("actuator.spring_force", free_spring),
@@ -218,17 +276,31 @@ def candidates(
         valve_set = [(given_flow, n) for n in sorted({n for _, n in valves})]
     else:
         valve_set = [(given_flow, spec.valve.natural_frequency)]
+    seat_set = list(seats) if free_seat else [spec.valve.seat_nominal_flow * 60000.0]
+    f_max = spec.valve.max_switching_frequency
+    hardware = [("4/3 proportional", flow, freq) for flow, freq in valve_set] * ("4/3 proportional" in kinds)
+    hardware += [("2/2 switching", flow, f_max) for flow in seat_set] * ("2/2 switching" in kinds)
     out = []
-    for flow, freq in valve_set:
+    for kind, flow, freq in hardware:
         for ratio in ratio_set:
             for bump in (0, 1) if free_support else (0,):
                 out.append(
                     _candidate(
-                        spec, ratio, flow, freq, bump, free_support, free_actuator, free_spring, free_chain
+                        spec,
+                        ratio,
+                        flow,
+                        freq,
+                        bump,
+                        free_support,
+                        free_actuator,
+                        free_spring,
+                        free_chain,
+                        kind,
                     )
                 )
     out.sort(
         key=lambda c: (
+            VALVE_KINDS.index(c.valve_kind),
             c.valve_flow,
             c.valve_frequency,
             c.support[0] if c.support else math.inf,
@@ -248,14 +320,22 @@ def _candidate(
     free_actuator: bool,
     free_spring: bool,
     free_chain: set[str] = frozenset(),  # type: ignore[assignment]
+    kind: str = "4/3 proportional",
 ) -> Candidate:
-    """One candidate, sized: the cylinders as sizing chooses them (the supporting bore ``bump`` ISO
-    sizes larger), the spring from the moment balance with its reserve, and the parts of the
-    hydraulic chain ``free_chain`` names from the chain they serve (:func:`choose_chain`)."""
-    c = Candidate(ratio, flow / 60000.0, freq)
+    """One candidate, sized: the valve of ``kind`` (the 4/3 valve's ``flow`` [l/min] per edge at
+    ``freq`` [Hz], or four seat valves of ``flow`` each), the cylinders as sizing chooses them (the
+    supporting bore ``bump`` ISO sizes larger), the spring from the moment balance with its reserve,
+    and the parts of the hydraulic chain ``free_chain`` names from the chain they serve
+    (:func:`choose_chain`)."""
+    c = Candidate(ratio, flow / 60000.0, freq, valve_kind=kind)
+    valve = (
+        {"kind": kind, "seat_nominal_flow": flow / 60000.0}
+        if kind == "2/2 switching"
+        else {"kind": kind, "nominal_flow": flow / 60000.0, "natural_frequency": freq}
+    )
     changes: dict[str, dict[str, Any]] = {
         "calliper": {"gear_ratio": ratio, "support_lever": None, "friction_lever": None},
-        "valve": {"nominal_flow": flow / 60000.0, "natural_frequency": freq},
+        "valve": valve,
     }
     if free_support:
         changes["support_cylinder"] = {"bore": None, "rod": None}
@@ -377,7 +457,8 @@ def choose_chain(spec: Spec, choices: tuple[sizing.Choice, ...], parts: set[str]
 
 def _build_up(design: Design, settle: float) -> str:
     """Empty if the valve wide open builds the design force within the settling time and the
-    pressure peak stays within max_pressure, else why not.
+    pressure peak stays within max_pressure, else why not (four seat valves: their law builds
+    with the HP-to-bore valve open until the force is within its deadband, whatever the gain).
 
     Two steps with a gain that keeps the valve saturated to 2 % of the force (the build-up does not
     depend on the gain until then): at the spec's friction, and at mu_max, where the pressure peaks
@@ -389,11 +470,12 @@ def _build_up(design: Design, settle: float) -> str:
         design, simulate.StepOptions(step=force, t_end=max(2 * settle, 0.6), gain=high)
     ).metrics
     reach = m["time_to_band"]
+    flow = "valve.seat_nominal_flow" if spec.valve.kind == "2/2 switching" else "valve.nominal_flow"
     if reach is None or reach > BUILD_UP_SHARE * settle:
         shown = "never" if reach is None else f"{reach * 1e3:.0f} ms"
         return (
             f"build-up: with the valve wide open the force reaches the band at {shown}, later than "
-            f"{BUILD_UP_SHARE:.0%} of the settling time {settle * 1e3:.0f} ms (valve.nominal_flow too small)"
+            f"{BUILD_UP_SHARE:.0%} of the settling time {settle * 1e3:.0f} ms ({flow} too small)"
         )
     limit = spec.requirements.max_pressure
     if limit is not None:
@@ -409,6 +491,96 @@ def _build_up(design: Design, settle: float) -> str:
     return ""
 
 
+def _law(controller: Any) -> dict[str, Any]:
+    """The switching law's fields of a [controller] (its PWM frequency only for the PWM law)."""
+    law = {k: getattr(controller, k) for k in ("switching_law", "deadband", "hysteresis")}
+    if controller.switching_law == "pwm":
+        law["pwm_frequency"] = controller.pwm_frequency
+    return law
+
+
+def choose_law(design: Design, laws: tuple[dict[str, Any], ...]) -> list[dict[str, Any]]:
+    """Each switching law of ``laws`` ([controller] fields) on a seat-valve design, judged on the
+    stop from max speed at the spec's friction by the gate's own stop checks (the distance, the
+    hold's force, end stop, hunting within the law's band and stroke reserve, and the valves' life
+    where ``[requirements] valve_life_stops`` is given), ranked: the laws that pass first; among
+    them, the one whose busiest valve switches least in the stop (the valves' life), a tie to the
+    narrower deadband (the closer tracking). Each entry: the law's fields, ``passed``,
+    ``switchings_max`` (the busiest valve's switchings in the stop) and ``reason`` (the first check
+    it fails)."""
+    from sehb_cli import stop
+
+    out = []
+    for law in laws:
+        trial = design.with_spec(_with(design.spec, {"controller": law}))
+        stopped = stop.stop(trial, stop.StopOptions(compare=False))
+        failed = [k for k in stopped.checks if not k.passed]
+        reason = ""
+        if failed:
+            k = failed[0]
+            reason = f"stop.{k.name} {k.value:.3g} {k.relation} {k.limit:.3g} {k.unit}"
+        out.append(
+            {
+                **law,
+                "passed": not failed,
+                "switchings_max": stopped.metrics.get("switchings_max"),
+                "reason": reason,
+            }
+        )
+    out.sort(key=lambda r: (not r["passed"], r["switchings_max"] or 0, r["deadband"]))
+    return out
+
+
+def _gate_reason(verdict: gate.DesignResult) -> str:
+    """Why the gate rejects a candidate: its error, or the first requirement failed with its hint."""
+    if verdict.error:
+        return verdict.error
+    r = (verdict.failed or verdict.requirements)[0]
+    return f"gate: {r.name}" + (f" (to pass: {r.hint})" if r.hint else "")
+
+
+def _judge_proportional(c: Candidate, trial: Design, source: str) -> None:
+    """The 4/3 valve's candidate past its build-up: tune's scheduled gain, then the gate."""
+    c.stage = "tune"
+    tuned = tuning.tune(trial, compare=False, kinds=("scheduled",))
+    c.controller = tuned.chosen.controller
+    if not tuned.chosen.feasible:
+        c.reason = "tune: no gain settles in time below the onset of hunting"
+        return
+    c.stage = "gate"
+    verdict = gate.evaluate(tuned.tuned or tuned.tuned_spec, source)
+    if verdict.passed:
+        c.passed, c.stage, c.spec = True, "passed", tuned.tuned_spec
+    else:
+        c.reason = _gate_reason(verdict)
+
+
+def _judge_switching(c: Candidate, trial: Design, source: str, laws: tuple[dict[str, Any], ...]) -> None:
+    """The seat valves' candidate past its build-up: the laws ranked on the stop
+    (:func:`choose_law`), then the gate on each that passes it, in that order, until one passes."""
+    c.stage = "law"
+    c.laws = choose_law(trial, laws)
+    passing = [r for r in c.laws if r["passed"]]
+    if not passing:
+        c.reason = (
+            "law: no switching law passes the stop ("
+            + "; ".join(f"deadband {r['deadband']:g}: {r['reason']}" for r in c.laws)
+            + ")"
+        )
+        return
+    c.stage = "gate"
+    for r in passing:
+        law = {k: v for k, v in r.items() if k not in ("passed", "switchings_max", "reason")}
+        lawed = trial.with_spec(_with(trial.spec, {"controller": law}))
+        verdict = gate.evaluate(lawed, source)
+        r["gate"] = verdict.passed
+        c.controller = law
+        if verdict.passed:
+            c.passed, c.stage, c.spec, c.reason = True, "passed", lawed.spec, ""
+            return
+        c.reason = _gate_reason(verdict)
+
+
 def design(
     spec: Spec,
     defaults: tuple[str, ...],
@@ -417,12 +589,20 @@ def design(
     progress: Callable[[int, int, Candidate], None] | None = None,
     ratios: tuple[float, ...] = GEAR_RATIOS,
     valves: tuple[tuple[float, float], ...] = VALVE_CATALOGUE,
+    seats: tuple[float, ...] = SEAT_CATALOGUE,
+    laws: tuple[dict[str, Any], ...] = SWITCHING_LAWS,
 ) -> DesignResult:
-    """Search the design space for the first candidate, by the objective, that passes the gate."""
+    """Search the design space for the first candidate, by the objective, that passes the gate
+    (a seat-valve candidate with the switching law :func:`choose_law` ranks first among ``laws``,
+    or the spec's own law where it states one)."""
     conflicts = requirement_conflicts(spec)
     if conflicts:
         return DesignResult(source, OBJECTIVE, [], None, None, conflicts)
-    found, fixed = candidates(spec, defaults, sections, ratios, valves)
+    found, fixed = candidates(spec, defaults, sections, ratios, valves, seats)
+    if not all(_free(spec, defaults, sections, p) for p in LAW_FIELDS):
+        laws = (_law(spec.controller),)
+        if any(c.switching for c in found):
+            fixed.append("controller.switching_law")
     settle = spec.requirements.settling_time or tuning.DEFAULT_SETTLING_TIME
     chosen = None
     for i, c in enumerate(found):
@@ -439,23 +619,12 @@ def design(
             c.stage = "build-up"
             c.reason = _build_up(trial, settle)
             if not c.reason:
-                c.stage = "tune"
-                tuned = tuning.tune(trial, compare=False, kinds=("scheduled",))
-                c.controller = tuned.chosen.controller
-                if not tuned.chosen.feasible:
-                    c.reason = "tune: no gain settles in time below the onset of hunting"
+                if c.switching:
+                    _judge_switching(c, trial, source, laws)
                 else:
-                    c.stage = "gate"
-                    verdict = gate.evaluate(tuned.tuned or tuned.tuned_spec, source)
-                    if verdict.passed:
-                        c.passed, c.stage = True, "passed"
-                        chosen = c
-                        c.spec = tuned.tuned_spec
-                    else:
-                        r = (verdict.failed or verdict.requirements)[0] if not verdict.error else None
-                        c.reason = verdict.error or (
-                            f"gate: {r.name}" + (f" (to pass: {r.hint})" if r and r.hint else "")
-                        )
+                    _judge_proportional(c, trial, source)
+                if c.passed:
+                    chosen = c
         except SehbError as error:
             c.reason = f"{c.stage}: {str(error).splitlines()[0]}"
         c.wall_time = time.perf_counter() - start

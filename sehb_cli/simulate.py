@@ -750,7 +750,7 @@ def refuse_switching(params: BrakeParameters, what: str) -> None:
 def _integrate_batch(params: BrakeParameters, options: StepOptions, t_eval: np.ndarray) -> tuple[Any, Any]:
     """One compiled batch integration of the step from the released brake (rtol, atol as a single
     run): every member its own RODAS4 integration, in parallel over the cores."""
-    refuse_switching(params, "a batch of step responses (sweep, tune, design, check-stability's 4/3 bounds)")
+    refuse_switching(params, "a batch of step responses (sweep, check-stability's 4/3 bounds)")
     model = BrakeModel(params)
     atol = (options.atol if options.atol is not None else options.rtol) * SCALES
     result = compiled.solve(

@@ -277,6 +277,20 @@ def check_self_energising(spec: Spec | Design) -> None:
     )
 
 
+def refuse_switching(spec: Spec) -> None:
+    """ValidityError for four 2/2 seat valves: tune searches a gain, and their three-level law has
+    none; it names what chooses the law's deadband and hysteresis instead."""
+    if spec.valve.kind == "2/2 switching":
+        raise ValidityError(
+            "valve.kind: '2/2 switching': sehb tune searches the gain of the 4/3 valve's P controller, "
+            "and the seat valves' switching law has none; sehb design chooses the law (deadband and "
+            "hysteresis of [controller], ranked on the stop and verified by the gate: leave "
+            "[controller] switching_law, deadband and hysteresis out of the spec), sehb check-stability "
+            "finds the deadband that removes the limit cycle; or use kind '4/3 proportional'",
+            field="valve.kind",
+        )
+
+
 def tune(
     spec: Spec | Design,
     compare: bool = True,
@@ -292,6 +306,7 @@ def tune(
 
     design = Design.of(spec)
     spec = design.spec
+    refuse_switching(spec)
     check_self_energising(design)
     settle = spec.requirements.settling_time or DEFAULT_SETTLING_TIME
     notices = []

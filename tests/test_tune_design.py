@@ -62,17 +62,25 @@ def test_design_names_conflicting_requirements(sehb, write):
 
 
 def test_design_candidates_follow_the_objective_and_keep_given_fields():
-    """Candidates ranked by valve size, then supporting bore, then supporting pressure."""
-    from sehb_cli.design import candidates
+    """Candidates ranked by valve kind (the 4/3 valve's first, where the spec leaves the kind
+    open), then valve size, then supporting bore, then supporting pressure."""
+    from sehb_cli.design import VALVE_KINDS, candidates
 
     loaded = load_spec(DATA / "metro-requirements.toml")
     found, fixed = candidates(loaded.spec, loaded.defaults, loaded.default_sections)
     assert fixed == []
     inf = float("inf")
     keys = [
-        (c.valve_flow, c.valve_frequency, c.support[0] if c.support else inf, c.support_pressure or inf)
+        (
+            VALVE_KINDS.index(c.valve_kind),
+            c.valve_flow,
+            c.valve_frequency,
+            c.support[0] if c.support else inf,
+            c.support_pressure or inf,
+        )
         for c in found
     ]
+    assert {c.valve_kind for c in found} == set(VALVE_KINDS)
     assert keys == sorted(keys)
     assert {c.gear_ratio for c in found} >= {1.4, 1.8, 2.5}
     sized = [c for c in found if not c.reason]

@@ -28,8 +28,9 @@ def design(
         bool, typer.Option("--verbose", help="Give every candidate's reason in full (else one line each).")
     ] = False,
 ) -> None:
-    """Design the brake: search the hardware the spec leaves open (gear ratio, valve, cylinders,
-    actuator spring) and tune its controller, until a design passes every requirement of sehb check.
+    """Design the brake: search the hardware the spec leaves open (gear ratio, valve kind and size,
+    cylinders, actuator spring, hydraulic chain) and tune its controller (for four 2/2 seat valves:
+    choose the switching law), until a design passes every requirement of sehb check.
 
     Exit 0 with a design, 1 when none passes or the requirements conflict (the report names them and
     the smallest change that resolves them), 2 on bad input.
@@ -44,18 +45,21 @@ def design(
         loaded = frame.load(spec)
         from sehb_cli import design as engine  # the compiled core, once the spec is read
 
+        # the fields the printed prototype leaves to their model default (the valve's kind, the
+        # switching law) are open where the spec does not state them either
+        raw = frame.raw(spec)
+        stated = {f"{s}.{k}" for s, fields in raw.items() if isinstance(fields, dict) for k in fields}
+        defaults = loaded.defaults + tuple(p for p in engine.DESIGN_CHOSEN if p not in stated)
+
         def progress(done: int, total: int, c: Any) -> None:
             if not json_out:
-                head = (
-                    f"[{done}/{total}] i_L {c.gear_ratio:g}, valve {c.valve_flow * 60000:g} l/min "
-                    f"{c.valve_frequency:g} Hz: "
-                )
+                head = f"[{done}/{total}] i_L {c.gear_ratio:g}, valve {view.valve_text(c)}: "
                 state = "pass" if c.passed else shorten(c.reason or c.stage, 80 - len(head))
                 typer.echo(head + state, err=True)
 
         result = engine.design(
             loaded.spec,
-            loaded.defaults,
+            defaults,
             loaded.default_sections,
             loaded.source,
             progress,

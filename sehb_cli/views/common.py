@@ -267,7 +267,7 @@ def terminal_plot(t, force, opening, step: float, width: int = 64, height: int =
     return text
 
 
-CONTROLLER_UNITS = {"gain": "1/N", "estimate_filter": "s"}
+CONTROLLER_UNITS = {"gain": "1/N", "estimate_filter": "s", "pwm_frequency": "Hz"}
 """The unit of each [controller] field that has one (the rest are ratios)."""
 
 

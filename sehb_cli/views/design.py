@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from rich.console import Console
 from rich.text import Text
 
@@ -40,7 +42,7 @@ def render_design(console: Console, result, source: str, verbose: bool = False) 
             shown_rows.append(
                 (
                     f"{c.gear_ratio:g}",
-                    f"{c.valve_flow * 60000:g} l/min {c.valve_frequency:g} Hz",
+                    valve_text(c),
                     cyl,
                     "-" if c.spring_force is None else f"{c.spring_force:,.0f} N",
                     "-" if c.support_pressure is None else f"{c.support_pressure / 1e5:.0f} bar",
@@ -75,8 +77,7 @@ def render_design(console: Console, result, source: str, verbose: bool = False) 
         c = result.chosen
         console.print(
             Text(
-                f"design: gear ratio {c.gear_ratio:g}, valve {c.valve_flow * 60000:g} l/min at "
-                f"{c.valve_frequency:g} Hz, supporting cylinder "
+                f"design: gear ratio {c.gear_ratio:g}, valve {valve_text(c, long=True)}, supporting cylinder "
                 f"{c.support[0] * 1e3:.0f}/{c.support[1] * 1e3:.0f} mm, actuator "
                 f"{c.actuator[0] * 1e3:.0f}/{c.actuator[1] * 1e3:.0f} mm, spring {c.spring_force:,.0f} N, "
                 + chain_text(getattr(c, "chain", {}))
@@ -86,6 +87,15 @@ def render_design(console: Console, result, source: str, verbose: bool = False) 
         )
     else:
         console.print(Text("no design passes", style="bold red"))
+
+
+def valve_text(c: Any, long: bool = False) -> str:
+    """A candidate's valve: "4 l/min 30 Hz" (the 4/3 valve), "4x 8 l/min seat" (four 2/2 seat
+    valves); ``long``: as the design's line says it."""
+    flow = f"{c.valve_flow * 60000:g} l/min"
+    if getattr(c, "valve_kind", "4/3 proportional") == "2/2 switching":
+        return f"four 2/2 seat valves of {flow}" if long else f"4x {flow} seat"
+    return f"{flow} at {c.valve_frequency:g} Hz" if long else f"{flow} {c.valve_frequency:g} Hz"
 
 
 def chain_text(chain: dict[str, float]) -> str:
