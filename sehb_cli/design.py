@@ -81,6 +81,15 @@ DESIGN_CHOSEN = (
 """Fields the printed prototype does not state (each takes its model default) that the design
 chooses where the spec does not state them either: the command layer adds those a spec leaves out
 to the ``defaults`` it passes."""
+
+
+def open_defaults(defaults: tuple[str, ...], raw: dict[str, Any]) -> tuple[str, ...]:
+    """The defaulted paths of a loaded spec with the :data:`DESIGN_CHOSEN` fields its file
+    (``raw``, as read) does not state: what :func:`design` may choose."""
+    stated = {f"{s}.{k}" for s, fields in raw.items() if isinstance(fields, dict) for k in fields}
+    return tuple(defaults) + tuple(p for p in DESIGN_CHOSEN if p not in stated and p not in defaults)
+
+
 LAW_FIELDS = ("controller.switching_law", "controller.deadband", "controller.hysteresis")
 BUILD_UP_SHARE = 0.75
 """A candidate whose build-up with the valve wide open takes more than this share of the settling

@@ -368,3 +368,98 @@ def test_check_stability_reports_the_switching_limit_cycle_at_every_point(write,
         assert point["steady"] and point["peak_to_peak"] < 0.005
     assert doc["deadbands_tried"] == {"0.01": False, "0.02": True, "0.03": True}
     assert doc["deadband_removing_limit_cycle"] == pytest.approx(0.02)
+
+
+# --- design: the valve kind and the switching law ------------------------------------------------
+
+
+def _leaky_chamber_spec() -> str:
+    """The calibrated prototype with its spool valve's data-sheet leakage, a 60 ml supporting
+    chamber (the oil per braking and that leakage over the stop need about 120 ml; the seat
+    valves, leak-free, about 43 ml), the accumulators left to the design and no known failures:
+    only the valve's kind, its seat valves' size and the law are open besides them."""
+    import tomllib
+
+    import tomli_w
+
+    data = tomllib.loads(PROTOTYPE)
+    del data["requirements"]["known_failures"], data["accumulators"]
+    data["support_cylinder"]["chamber_volume"] = "60 ml"
+    return tomli_w.dumps(data)
+
+
+def test_design_judges_the_seat_valves_after_the_4_3_valve_whose_leakage_the_chamber_cannot_hold(write):
+    from sehb_cli import design
+
+    path = write(_leaky_chamber_spec())
+    loaded = load_spec(path)
+    defaults = design.open_defaults(loaded.defaults, tomllib_read(path))
+    assert "valve.kind" in defaults and "valve.seat_nominal_flow" in defaults
+    found, fixed = design.candidates(loaded.spec, defaults, loaded.default_sections)
+    kinds = [c.valve_kind for c in found]
+    assert kinds == sorted(kinds, key=design.VALVE_KINDS.index) and set(kinds) == set(design.VALVE_KINDS)
+    (spool,) = [c for c in found if not c.switching]
+    assert spool.reason.startswith("sizing: support_chamber_volume")  # the spool's leakage over the stop
+    seats = [c for c in found if c.switching]
+    assert [round(c.valve_flow * 60000, 6) for c in seats] == list(design.SEAT_CATALOGUE)
+    assert all(not c.reason for c in seats)  # leak-free: the same 60 ml chamber holds their oil
+    assert "valve.kind" not in fixed
+
+
+def tomllib_read(path):
+    import tomllib
+
+    return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+def test_design_keeps_a_valve_kind_and_a_law_the_spec_states(write):
+    from sehb_cli import design
+
+    text = _leaky_chamber_spec().replace("[valve]\n", '[valve]\nkind = "4/3 proportional"\n', 1)
+    path = write(text)
+    loaded = load_spec(path)
+    defaults = design.open_defaults(loaded.defaults, tomllib_read(path))
+    assert "valve.kind" not in defaults
+    found, fixed = design.candidates(loaded.spec, defaults, loaded.default_sections)
+    assert {c.valve_kind for c in found} == {"4/3 proportional"} and "valve.kind" in fixed
+    text = _leaky_chamber_spec().replace("[controller]\n", "[controller]\ndeadband = 0.05\n", 1)
+    path = write(text, "law.toml")
+    defaults = design.open_defaults(load_spec(path).defaults, tomllib_read(path))
+    assert "controller.deadband" not in defaults and "controller.switching_law" in defaults
+
+
+def test_tune_refuses_the_seat_valves_and_names_what_chooses_their_law(write, sehb):
+    run = sehb("tune", write(_switching_prototype()))
+    assert run.code == ExitCode.BAD_INPUT
+    (line,) = [x for x in run.err.splitlines() if x.startswith("error:")]
+    assert "valve.kind" in line and "sehb design chooses the law" in line and "check-stability" in line
+    assert "Traceback" not in run.err
+
+
+@pytest.mark.slow
+def test_design_chooses_the_seat_valves_where_the_4_3_valve_leaks_and_the_gate_passes_it(
+    write, sehb, tmp_path
+):
+    """End to end: the spool valve fails the sizing's chamber (its leakage over the stop); the
+    search goes on to the seat valves, ranks the three-level laws on the stop and writes the
+    first that the gate passes; sehb check passes the written spec (exit 0)."""
+    from sehb_cli.design import SWITCHING_LAWS
+
+    out = tmp_path / "designed.toml"
+    run = sehb("design", write(_leaky_chamber_spec()), "-o", out, "--json", timeout=600)
+    assert run.code == ExitCode.OK, run.out + run.err
+    doc = json.loads(run.out)
+    chosen = doc["chosen"]
+    assert chosen["valve_kind"] == "2/2 switching" and chosen["passed"]
+    assert doc["candidates"][0]["valve_kind"] == "4/3 proportional"
+    assert "support_chamber_volume" in doc["candidates"][0]["reason"]
+    laws = chosen["switching_laws"]
+    assert {law["deadband"] for law in laws} == {law["deadband"] for law in SWITCHING_LAWS}
+    passing = [law for law in laws if law["passed"]]
+    # ranked: the stop's passing laws by the busiest valve's switchings, the gate's choice among them
+    assert [law["switchings_max"] for law in passing] == sorted(law["switchings_max"] for law in passing)
+    assert chosen["controller"]["deadband"] in {law["deadband"] for law in passing if law.get("gate")}
+    written = out.read_text(encoding="utf-8")
+    assert 'kind = "2/2 switching"' in written
+    check = sehb("check", out)
+    assert check.code == ExitCode.OK, check.out

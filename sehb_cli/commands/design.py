@@ -45,11 +45,7 @@ def design(
         loaded = frame.load(spec)
         from sehb_cli import design as engine  # the compiled core, once the spec is read
 
-        # the fields the printed prototype leaves to their model default (the valve's kind, the
-        # switching law) are open where the spec does not state them either
-        raw = frame.raw(spec)
-        stated = {f"{s}.{k}" for s, fields in raw.items() if isinstance(fields, dict) for k in fields}
-        defaults = loaded.defaults + tuple(p for p in engine.DESIGN_CHOSEN if p not in stated)
+        defaults = engine.open_defaults(loaded.defaults, frame.raw(spec))
 
         def progress(done: int, total: int, c: Any) -> None:
             if not json_out:
