@@ -675,6 +675,14 @@ class Controller(Section):
         description="'pwm': carrier frequency, one pulse per period, duty from the error at the "
         "period's start [Hz] (at most [valve] max_switching_frequency)",
     )
+    pwm_deadband: Ratio = Field(
+        default=0.02,
+        ge=0.0,
+        le=0.5,
+        description="'pwm': no pulse in a period whose error at its start is within this fraction of "
+        "the reference [-] (0: a pulse whenever the duty asks for one, which never rests: the "
+        "shortest pulse the valves make moves the force by more than the steady band, docs/valves.md)",
+    )
 
     @model_validator(mode="after")
     def _schedule(self) -> Self:

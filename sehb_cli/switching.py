@@ -24,7 +24,10 @@ The laws ([controller] switching_law), on the force error e = F_ref - (p_A A_A -
   usual first law of on/off valves (Linjama and Vilenius, [NOTES] 9).
 - ``pwm``: a pulse per period T = 1 / f_PWM: at each period's start the P controller's output
   u = K e (clipped to +-1, [PTMC07] Eq. 17, with the gain schedule if any) sets the duty |u|;
-  build (u > 0) or release (u < 0) for |u| T, then hold.
+  build (u > 0) or release (u < 0) for |u| T, then hold; no pulse while |e| is within the dead
+  zone ``pwm_deadband`` F_ref. Without one the law never rests: the shortest pulse the valves
+  make (their least time between two commands, 1 / (2 f_max)) moves the force by more than the
+  steady band (docs/valves.md, measured).
 
 Both use the degrees of freedom a spool valve lacks ([PTMC07] Sec. 1): in hold the bore's seats
 are closed, leak-free, so the actuator's bore is trapped and the supporting piston feeds no leak;
@@ -203,9 +206,10 @@ class Pwm:
 
     name = "pwm"
 
-    def __init__(self, frequency: float, t0: float):
+    def __init__(self, frequency: float, t0: float, quiet: float = 0.0):
         self.period = 1.0 / frequency
         self.t0 = t0
+        self.quiet = quiet
         self.mode = HOLD
         self.pulse = HOLD
         self.pulse_end = -math.inf
@@ -225,6 +229,8 @@ class Pwm:
         if start > self.period_start + TIME_TOLERANCE:  # a new period: sample the duty
             self.period_start = start
             duty = min(abs(command), 1.0)
+            if abs(error) < self.quiet:  # the error within the law's dead zone: no pulse
+                duty = 0.0
             self.pulse = HOLD if duty < MIN_DUTY else BUILD if command > 0 else RELEASE
             self.pulse_end = start + duty * self.period
         if t < self.pulse_end - TIME_TOLERANCE or self.pulse_end >= start + self.period - TIME_TOLERANCE:
@@ -240,7 +246,7 @@ def law_of(spec: Any, reference: float, t0: float) -> ThreeLevel | Pwm:
     """The spec's switching law ([controller] switching_law) for a reference [N]."""
     c = spec.controller
     if c.switching_law == "pwm":
-        return Pwm(c.pwm_frequency, t0)
+        return Pwm(c.pwm_frequency, t0, c.pwm_deadband * reference)
     return ThreeLevel(reference, c.deadband, c.hysteresis, c.fast_error)
 
 
@@ -434,16 +440,17 @@ def life_check(spec: Any, metrics: dict[str, Any], stops: float) -> Check:
 
 
 def ripple_limit(spec: Any) -> tuple[float, str, str] | None:
-    """The hold's hunting limit for the spec's law (:func:`sehb_cli.verdicts.hold_checks`): the
-    three-level law steps the force within its band, 2 x deadband peak-to-peak by design; PWM
-    none of its own (the steady definition, :data:`sehb_cli.verdicts.OSCILLATION_THRESHOLD`)."""
+    """The hold's hunting limit for the spec's law (:func:`sehb_cli.verdicts.hold_checks`): a law
+    with a dead zone steps the force within it, 2 x its deadband peak-to-peak by design (the
+    three-level law's ``deadband``, the PWM law's ``pwm_deadband``); a PWM law without one none of
+    its own (the steady definition, :data:`sehb_cli.verdicts.OSCILLATION_THRESHOLD`)."""
     from sehb_cli.verdicts import OSCILLATION_THRESHOLD
 
     c = spec.controller
-    if c.switching_law != "three-level":
+    if c.switching_law == "three-level":
+        band, name, law = c.deadband, "controller.deadband", "three-level law's band"
+    elif c.pwm_deadband > 0:
+        band, name, law = c.pwm_deadband, "controller.pwm_deadband", "PWM law's dead zone"
+    else:
         return None
-    return (
-        max(2.0 * c.deadband, OSCILLATION_THRESHOLD),
-        "controller.deadband",
-        " (within the three-level law's band, 2 x deadband)",
-    )
+    return max(2.0 * band, OSCILLATION_THRESHOLD), name, f" (within the {law}, 2 x {name.split('.')[1]})"

@@ -96,6 +96,26 @@ def test_the_pwm_law_samples_the_duty_once_a_period_and_holds_after_its_pulse():
     assert law.next_time(0.006) == pytest.approx(0.02)
     assert law.decide(0.02, 0.0, -0.5, 0) == switching.RELEASE
     assert law.decide(0.04, 0.0, 1e-4, 0) == switching.HOLD  # below the least duty: no pulse
+    quiet = switching.Pwm(frequency=50.0, t0=0.0, quiet=100.0)  # a dead zone of 100 N
+    assert quiet.decide(0.0, 99.0, 0.3, 0) == switching.HOLD  # within it: no pulse, whatever the duty
+    assert quiet.decide(0.02, -101.0, -0.3, 0) == switching.RELEASE
+
+
+def test_the_pwm_law_with_its_dead_zone_settles_the_prototype_step(write, sehb):
+    """Regression (this model): at 50 Hz with the 2 % dead zone (the defaults) the step to 5000 N
+    is steady and passes its checks; without the dead zone every period sends a pulse of the
+    valves' least 5 ms and the step never rests."""
+    path = write(_switching_prototype(extra_controller='switching_law = "pwm"\n'))
+    run = sehb("simulate", path, "--step", "5000N", "--json")
+    assert run.code == ExitCode.OK, run.out
+    doc = json.loads(run.out)
+    assert doc["metrics"]["steady"] and doc["metrics"]["tail_peak_to_peak"] < 0.005
+    no_zone = write(
+        _switching_prototype(extra_controller='switching_law = "pwm"\npwm_deadband = 0\n'), "z.toml"
+    )
+    run = sehb("simulate", no_zone, "--step", "5000N", "--json")
+    assert run.code == ExitCode.CHECK_FAILED
+    assert not json.loads(run.out)["metrics"]["steady"]
 
 
 # --- the spec ---------------------------------------------------------------------------------
