@@ -66,17 +66,21 @@ SWITCHING_LAWS = (
     {"switching_law": "three-level", "deadband": 0.02, "hysteresis": 0.01},
     {"switching_law": "three-level", "deadband": 0.03, "hysteresis": 0.02},
     {"switching_law": "three-level", "deadband": 0.04, "hysteresis": 0.03},
+    {"switching_law": "pwm", "pwm_frequency": 50.0, "pwm_deadband": 0.02},
 )
 """Switching laws tried for a seat-valve candidate ([controller] fields): the three-level law at
 deadbands of 2, 3 and 4 % of the reference, each closing the valves once the error is back within
 1 % (below 2 % the prototype's force cycles, ``sehb check-stability``; above 4 % the hold's
-force deviation nears the gate's 5 %)."""
+force deviation nears the gate's 5 %), and the PWM law at its defaults (50 Hz, the duty from the
+spec's gain, a 2 % dead zone)."""
 DESIGN_CHOSEN = (
     "valve.kind",
     "valve.seat_nominal_flow",
     "controller.switching_law",
     "controller.deadband",
     "controller.hysteresis",
+    "controller.pwm_frequency",
+    "controller.pwm_deadband",
 )
 """Fields the printed prototype does not state (each takes its model default) that the design
 chooses where the spec does not state them either: the command layer adds those a spec leaves out
@@ -90,7 +94,8 @@ def open_defaults(defaults: tuple[str, ...], raw: dict[str, Any]) -> tuple[str, 
     return tuple(defaults) + tuple(p for p in DESIGN_CHOSEN if p not in stated and p not in defaults)
 
 
-LAW_FIELDS = ("controller.switching_law", "controller.deadband", "controller.hysteresis")
+LAW_FIELDS = tuple(p for p in DESIGN_CHOSEN if p.startswith("controller."))
+"""The switching law's fields: the design chooses the law only where the spec states none of them."""
 BUILD_UP_SHARE = 0.75
 """A candidate whose build-up with the valve wide open takes more than this share of the settling
 time is not tuned: the closed loop needs the rest to settle. A coarse filter, set to reject only
@@ -502,10 +507,21 @@ def _build_up(design: Design, settle: float) -> str:
 
 def _law(controller: Any) -> dict[str, Any]:
     """The switching law's fields of a [controller] (its PWM frequency only for the PWM law)."""
-    law = {k: getattr(controller, k) for k in ("switching_law", "deadband", "hysteresis")}
     if controller.switching_law == "pwm":
-        law["pwm_frequency"] = controller.pwm_frequency
-    return law
+        return {k: getattr(controller, k) for k in ("switching_law", "pwm_frequency", "pwm_deadband")}
+    return {k: getattr(controller, k) for k in ("switching_law", "deadband", "hysteresis")}
+
+
+def law_band(law: dict[str, Any]) -> float:
+    """A switching law's band: the three-level law's deadband, the PWM law's dead zone [-]."""
+    return law["pwm_deadband"] if law["switching_law"] == "pwm" else law["deadband"]
+
+
+def law_label(law: dict[str, Any]) -> str:
+    """A switching law in a few words: "three-level 3 %", "pwm 50 Hz 2 %"."""
+    if law["switching_law"] == "pwm":
+        return f"pwm {law['pwm_frequency']:g} Hz {law['pwm_deadband'] * 100:g} %"
+    return f"three-level {law['deadband'] * 100:g} %"
 
 
 def choose_law(design: Design, laws: tuple[dict[str, Any], ...]) -> list[dict[str, Any]]:
@@ -514,7 +530,7 @@ def choose_law(design: Design, laws: tuple[dict[str, Any], ...]) -> list[dict[st
     hold's force, end stop, hunting within the law's band and stroke reserve, and the valves' life
     where ``[requirements] valve_life_stops`` is given), ranked: the laws that pass first; among
     them, the one whose busiest valve switches least in the stop (the valves' life), a tie to the
-    narrower deadband (the closer tracking). Each entry: the law's fields, ``passed``,
+    narrower band (:func:`law_band`: the closer tracking). Each entry: the law's fields, ``passed``,
     ``switchings_max`` (the busiest valve's switchings in the stop) and ``reason`` (the first check
     it fails)."""
     from sehb_cli import stop
@@ -536,7 +552,7 @@ def choose_law(design: Design, laws: tuple[dict[str, Any], ...]) -> list[dict[st
                 "reason": reason,
             }
         )
-    out.sort(key=lambda r: (not r["passed"], r["switchings_max"] or 0, r["deadband"]))
+    out.sort(key=lambda r: (not r["passed"], r["switchings_max"] or 0, law_band(r)))
     return out
 
 
@@ -573,7 +589,7 @@ def _judge_switching(c: Candidate, trial: Design, source: str, laws: tuple[dict[
     if not passing:
         c.reason = (
             "law: no switching law passes the stop ("
-            + "; ".join(f"deadband {r['deadband']:g}: {r['reason']}" for r in c.laws)
+            + "; ".join(f"{law_label(r)}: {r['reason']}" for r in c.laws)
             + ")"
         )
         return

@@ -463,7 +463,7 @@ def test_design_chooses_the_seat_valves_where_the_4_3_valve_leaks_and_the_gate_p
     """End to end: the spool valve fails the sizing's chamber (its leakage over the stop); the
     search goes on to the seat valves, ranks the three-level laws on the stop and writes the
     first that the gate passes; sehb check passes the written spec (exit 0)."""
-    from sehb_cli.design import SWITCHING_LAWS
+    from sehb_cli.design import SWITCHING_LAWS, law_label
 
     out = tmp_path / "designed.toml"
     run = sehb("design", write(_leaky_chamber_spec()), "-o", out, "--json", timeout=600)
@@ -474,11 +474,11 @@ def test_design_chooses_the_seat_valves_where_the_4_3_valve_leaks_and_the_gate_p
     assert doc["candidates"][0]["valve_kind"] == "4/3 proportional"
     assert "support_chamber_volume" in doc["candidates"][0]["reason"]
     laws = chosen["switching_laws"]
-    assert {law["deadband"] for law in laws} == {law["deadband"] for law in SWITCHING_LAWS}
+    assert {law_label(law) for law in laws} == {law_label(law) for law in SWITCHING_LAWS}
     passing = [law for law in laws if law["passed"]]
     # ranked: the stop's passing laws by the busiest valve's switchings, the gate's choice among them
     assert [law["switchings_max"] for law in passing] == sorted(law["switchings_max"] for law in passing)
-    assert chosen["controller"]["deadband"] in {law["deadband"] for law in passing if law.get("gate")}
+    assert law_label(chosen["controller"]) in {law_label(law) for law in passing if law.get("gate")}
     written = out.read_text(encoding="utf-8")
     assert 'kind = "2/2 switching"' in written
     check = sehb("check", out)
