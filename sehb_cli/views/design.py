@@ -71,6 +71,15 @@ def render_design(console: Console, result, source: str, verbose: bool = False) 
             console.print(f"{len(skipped)} larger candidates not needed (a smaller one passed)", style="dim")
         if cut:
             console.print("reasons cut short: --verbose gives them in full (and --json)", style="dim")
+    spools = [c for c in result.candidates if getattr(c, "valve_kind", "") == "4/3 proportional"]
+    if result.chosen is not None and result.chosen.valve_kind == "2/2 switching" and spools:
+        first = spools[0].reason or spools[0].stage
+        fell = (
+            f"the 4/3 proportional candidate fails ({first})"
+            if len(spools) == 1
+            else f"none of the {len(spools)} 4/3 proportional candidates passes (the first: {first})"
+        )
+        console.print(f"valve kind: {fell}; the four 2/2 seat valves are judged after them")
     for conflict in result.conflicts:
         console.print(Text("conflict: ", style="bold red") + Text(conflict))
     if result.chosen is not None:
