@@ -32,10 +32,10 @@ def _specs(tmp_path):
     return load_spec().spec, load_spec(path).spec
 
 
-def _timed(run):
-    run()  # the compiled parts loaded
+def _timed(run, spec):
+    run(spec)  # the compiled parts loaded
     start = time.perf_counter()
-    result = run()
+    result = run(spec)
     return result, time.perf_counter() - start
 
 
@@ -57,9 +57,9 @@ def test_the_switching_events_cost_in_the_holds_not_at_the_restarts(tmp_path, mo
         "stop from 120 km/h": lambda spec: stop.stop(spec, stop.StopOptions(compare=False)).run.integrator,
     }
     for name, run in runs.items():
-        a, wall_a = _timed(lambda: run(spool))
+        a, wall_a = _timed(run, spool)
         segments.clear()
-        b, wall_b = _timed(lambda: run(seats))
+        b, wall_b = _timed(run, seats)
         seg = np.array(segments[len(segments) // 2 :])  # the timed run's segments
         hold = seg[:, 0] > HOLD
         steps_hold, rejected_hold = seg[hold, 1].sum(), seg[hold, 2].sum()
