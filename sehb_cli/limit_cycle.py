@@ -190,7 +190,9 @@ def check(
                 + ", ".join(f"{d:g} {'steady' if ok else 'cycles'}" for d, ok in sorted(tried.items()))
             )
     else:
-        notices.append("pwm law: the cycle is judged at its pwm_frequency and the controller's gain")
+        notices.append(
+            "pwm law: the cycle is judged at its pwm_frequency, pwm_deadband and the controller's gain"
+        )
     deadband = spec.controller.deadband if law == "three-level" else None
     return LimitCycleResult(law, deadband, results, horizon, tried, notices)
 
@@ -206,7 +208,8 @@ def gate_check(design: Design) -> Any:
     hint = (
         "widen [controller] deadband (sehb check-stability finds the one that removes it)"
         if law == "three-level"
-        else "lower [controller] gain or pwm_frequency, or faster valves ([valve] seat_*)"
+        else "widen [controller] pwm_deadband, or lower gain or pwm_frequency, or faster valves "
+        "([valve] seat_*)"
     )
     cycling = [p for p in result.points if not p.steady]
     return Check.of(

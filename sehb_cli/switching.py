@@ -425,7 +425,8 @@ def life_check(spec: Any, metrics: dict[str, Any], stops: float) -> Check:
             f"widen [controller] {law_parameter(spec)} (fewer switchings), or fit valves rated for more"
             if spec.controller.switching_law == "three-level"
             else f"valve {worst} switches {per_stop} times a stop, {needed:.3g} over {stops:.3g} stops: "
-            f"lower [controller] {law_parameter(spec)} (fewer pulses), or fit valves rated for more"
+            f"lower [controller] {law_parameter(spec)} or widen pwm_deadband (fewer pulses), or fit "
+            "valves rated for more"
         )
     return Check.of(
         "valve_life",

@@ -72,7 +72,7 @@ def render_design(console: Console, result, source: str, verbose: bool = False) 
         if cut:
             console.print("reasons cut short: --verbose gives them in full (and --json)", style="dim")
     spools = [c for c in result.candidates if getattr(c, "valve_kind", "") == "4/3 proportional"]
-    if result.chosen is not None and result.chosen.valve_kind == "2/2 switching" and spools:
+    if result.chosen is not None and getattr(result.chosen, "valve_kind", "") == "2/2 switching" and spools:
         first = spools[0].reason or spools[0].stage
         fell = (
             f"the 4/3 proportional candidate fails ({first})"
