@@ -632,7 +632,7 @@ def design(
     chosen = None
     for i, c in enumerate(found):
         if chosen is not None:
-            c.stage, c.reason = "not needed", "a smaller candidate passed"
+            c.stage, c.reason = "not needed", "a candidate before it in the objective's order passed"
             continue
         if c.reason:
             if progress:

@@ -68,7 +68,7 @@ def render_design(console: Console, result, source: str, verbose: bool = False) 
             table.add_row(*cells, shown)
         console.print(table)
         if skipped:
-            console.print(f"{len(skipped)} larger candidates not needed (a smaller one passed)", style="dim")
+            console.print(f"{len(skipped)} later candidates not needed (an earlier one passed)", style="dim")
         if cut:
             console.print("reasons cut short: --verbose gives them in full (and --json)", style="dim")
     spools = [c for c in result.candidates if getattr(c, "valve_kind", "") == "4/3 proportional"]
