@@ -30,6 +30,7 @@ from sehb_cli.errors import IntegrationError, SpecError, ValidityError
 from sehb_cli.model import core
 from sehb_cli.model.vehicle import StopModel
 from sehb_cli.ode import compiled
+from sehb_cli.physics.brake import GRAVITY
 from sehb_cli.resolved import Design
 from sehb_cli.sizing import Check
 from sehb_cli.spec import Spec
@@ -54,6 +55,17 @@ this fraction for longer than DETECT_TIME (from the vehicle speed it has), [-]."
 SAFE_BAND = 0.05
 """A safe state: the friction force within this fraction of the nominal's target of its final
 value until the end of the stop (force held, or released), [-]."""
+CANDIDATE_STARTS = ("command", "hold")
+"""The starts of a fault whose start is not given: the table runs it at each and keeps the worse
+(no deceleration first, then the longer stop, then the lower force fraction)."""
+TSI_ADHESION = 0.15
+"""The wheel-rail adhesion a row's deceleration is held against where the spec states no
+``requirements.adhesion_limit``, [-]: TSI LOC&PAS (Commission Regulation (EU) No 1302/2014),
+4.2.4.6.1, the limit of the calculated wheel-rail adhesion an emergency brake's performance may
+assume (0.15 from 30 to 250 km/h; 0.13 for units of seven axles or fewer)."""
+HELD_MASS = 1e6
+"""The mass factor of a unit run "at a held speed" (the vehicle's mass so large that its speed
+does not change): its friction force over the whole run, for the mixed vehicle, [-]."""
 
 
 @dataclass(frozen=True)
@@ -393,6 +405,7 @@ class Fault:
     speed: float | None = None
     duration: float | None = None
     magnitude: float | None = None
+    worst_start: bool = False  # no start given: the table tries CANDIDATE_STARTS, keeps the worse
 
     def value(self, s: st.StopSetup) -> float:
         if self.magnitude is not None:
@@ -495,6 +508,7 @@ def make(
 
     kind = kind_of(name.strip(), where)
     when, speed = _start(start, where)
+    worst = when == "default" and not kind.initial
     if when == "default":
         when = kind.start
     if isinstance(when, float) and when < 0:
@@ -511,7 +525,7 @@ def make(
             raise ValidityError(f"{where}: duration: {error}", field=where) from None
         if dur <= 0:
             raise ValidityError(f"{where}: duration {dur:g} s; expected a time > 0", field=where)
-    return Fault(kind, when, speed, dur, _magnitude(kind, magnitude, where))
+    return Fault(kind, when, speed, dur, _magnitude(kind, magnitude, where), worst)
 
 
 _SYNTAX = re.compile(r"^\s*([a-z_]+:[a-z_]+)\s*(?:@\s*([^=]+?))?\s*(?:=\s*(.+?))?\s*$")
@@ -784,6 +798,7 @@ def effect(
     if not fault.kind.controller_alive:
         detected = []  # an unpowered controller detects nothing
     superior = fired["deceleration"] and not quiet["deceleration"]
+    limit, _ = adhesion_limit(s.spec)
     return {
         "stopping_distance": distance,
         "distance_increase": increase,
@@ -798,6 +813,12 @@ def effect(
         "detected_by": detected,
         "superior_unit_detects": bool(superior),
         "peak_deceleration": m["peak_deceleration"],
+        # the wheel-rail adhesion the peak deceleration demands, (d + s g) / g (physics.brake, the
+        # train's tau for one vehicle), against the spec's limit or TSI LOC&PAS's: beyond it the
+        # wheels slide and the stop is not the one simulated
+        "adhesion_demand": m["peak_adhesion_demand"],
+        "adhesion_limit": limit,
+        "beyond_adhesion": bool(m["peak_adhesion_demand"] > limit),
         "start_time": t_on,
     }
 
@@ -874,6 +895,16 @@ class FaultsResult:
         return [r for r in self.rows if not r.effect["decelerates"]]
 
     @property
+    def adhesion(self) -> tuple[float, str]:
+        """The adhesion the rows are held against, and its source."""
+        return adhesion_limit(self.setup.spec)
+
+    @property
+    def sliding(self) -> list[Row]:
+        """The rows whose peak deceleration demands more adhesion than the rail gives."""
+        return [r for r in self.rows if r.effect["beyond_adhesion"]]
+
+    @property
     def worst_fraction(self) -> Row | None:
         rows = [r for r in self.rows if not math.isnan(r.effect["force_fraction"])]
         return min(rows, key=lambda r: r.effect["force_fraction"]) if rows else None
@@ -900,6 +931,24 @@ class FaultsResult:
             d = top.effect["stopping_distance"]
             where = "does not stop" if d is None else f"stops in {d:,.0f} m"
             lines.append(f"Longest single-fault stop: {top.name} at {top.case}: {where}.")
+            vehicle = sorted(self.rows, key=lambda r: _vehicle_order(r.effect))[0]
+            dv = vehicle.effect["vehicle_stopping_distance"]
+            n = self.setup.spec.vehicle.discs
+            lines.append(
+                f"With one of its {n} units faulty the vehicle's longest stop: {vehicle.name} at "
+                f"{vehicle.case}: " + ("does not stop." if dv is None else f"{dv:,.0f} m.")
+            )
+        sliding = self.sliding
+        limit, source = self.adhesion
+        if sliding:
+            names = sorted({f"{r.name} ({r.case})" for r in sliding})
+            lines.append(
+                f"Beyond the adhesion ({limit:g}, {source}): {len(names)} fault cases demand more, up to "
+                f"{max(r.effect['adhesion_demand'] for r in sliding):.2f}: the wheels slide and their "
+                f"stops are not those shown: {', '.join(names)}"
+            )
+        else:
+            lines.append(f"No single fault demands more adhesion than {limit:g} ({source}).")
         return lines
 
     def to_dict(self) -> dict[str, Any]:
@@ -914,9 +963,21 @@ class FaultsResult:
         }
 
 
+def _worse(e: dict[str, Any]) -> tuple[float, float]:
+    """The sort key of an effect, the worse first: not stopping (the least force first), then the
+    longest stop."""
+    d = e["stopping_distance"]
+    return (0.0 if d is None else 1.0, -(d if d is not None else -e["force_fraction"]))
+
+
 def _order(row: Row) -> tuple[float, float]:
-    d = row.effect["stopping_distance"]
-    return (0.0 if d is None else 1.0, -(d if d is not None else -row.effect["force_fraction"]))
+    return _worse(row.effect)
+
+
+def _vehicle_order(e: dict[str, Any]) -> tuple[float, float]:
+    """The vehicle's stop with one faulty unit, the longest first (not stopping first)."""
+    d = e["vehicle_stopping_distance"]
+    return (0.0 if d is None else 1.0, -(d if d is not None else 0.0))
 
 
 def _case_setups(spec: Spec, rtol: float) -> list[tuple[str, float, st.StopSetup]]:
@@ -928,21 +989,19 @@ def _case_setups(spec: Spec, rtol: float) -> list[tuple[str, float, st.StopSetup
     return out
 
 
-def _case_rows(
-    label: str, mu: float, s: st.StopSetup, faults: list[Fault], rtol: float, standstill: bool = True
-) -> tuple[dict[str, Any], list[Row]]:
-    """The nominal stop at one friction case and every fault's row there (faults of one start in
-    one compiled batch, from the nominal's state at that start)."""
-    nominal = st.run(s, rtol)
-    rows: list[Row] = []
-    groups: dict[tuple[float, bool], list[Fault]] = {}
-    for f in faults:
+def _runs(
+    s: st.StopSetup, faults: list[Fault], rtol: float, nominal: st.StopRun
+) -> list[tuple[float, st.StopRun] | None]:
+    """Each fault's start and faulted stop, in order (None where the nominal stopped before the
+    start): the faults of one start in one compiled batch from the nominal's state there; a
+    fault with a duration, or a condition at the command, on its own (:func:`run`)."""
+    out: list[tuple[float, st.StopRun] | None] = [None] * len(faults)
+    groups: dict[tuple[float, bool], list[int]] = {}
+    for i, f in enumerate(faults):
         if f.duration is not None or f.kind.initial:
-            run_f = run(s, [f], rtol, nominal)
-            row_effect = effect(s, f, start_time(f, s, nominal), run_f, nominal)
-            rows.append(Row(f, label, mu, row_effect, f.value(s)))
+            out[i] = (start_time(f, s, nominal), run(s, [f], rtol, nominal))
             continue
-        groups.setdefault((start_time(f, s, nominal), f.kind.seize), []).append(f)
+        groups.setdefault((start_time(f, s, nominal), f.kind.seize), []).append(i)
     base = StopModel(s.params, s.vehicle)
     for (t_on, seize), members in groups.items():
         prefix: list[Piece] = []
@@ -956,10 +1015,10 @@ def _case_rows(
         y = y.copy()
         if seize:
             y[core.V_S] = 0.0
-        models = [StopModel(_params(s, [(f, moment)]), s.vehicle) for f in members]
+        models = [StopModel(_params(s, [(faults[i], moment)]), s.vehicle) for i in members]
         y0 = np.repeat(y[None], len(models), axis=0)
         pieces = _integrate(models, t_on, s.t_end, y0, s, rtol)
-        for f, piece in zip(members, pieces, strict=True):
+        for i, piece in zip(members, pieces, strict=True):
             whole = _join([*prefix, piece])
             t, ys, sig = whole.t, whole.y, whole.signals
             if s.delay > 0:
@@ -967,13 +1026,143 @@ def _case_rows(
                 head_sig = base.signals(0.0, coast)
                 t, ys = np.concatenate([tc, t]), np.concatenate([coast, ys])
                 sig = {k: np.concatenate([head_sig[k], sig[k]]) for k in sig}
-            faulted = st.StopRun(t, ys, sig, st.stop_metrics(s, t, ys, sig))
-            rows.append(Row(f, label, mu, effect(s, f, t_on, faulted, nominal), f.value(s)))
+            out[i] = (t_on, st.StopRun(t, ys, sig, st.stop_metrics(s, t, ys, sig)))
+    return out
+
+
+def _variants(f: Fault) -> list[Fault]:
+    """The fault at each of :data:`CANDIDATE_STARTS` where its start is not given, else itself."""
+    if not f.worst_start:
+        return [f]
+    return [dataclasses.replace(f, start=start) for start in CANDIDATE_STARTS]
+
+
+def _held(s: st.StopSetup) -> st.StopSetup:
+    """The stop's setup with the vehicle at a held speed (its mass HELD_MASS times, level track):
+    the unit's friction force over the whole run, past the standstill of its own stop."""
+    veh = dataclasses.replace(s.vehicle, mass_per_disc=s.vehicle.mass_per_disc * HELD_MASS, slope=0.0)
+    return dataclasses.replace(s, vehicle=veh)
+
+
+def adhesion_limit(spec: Spec) -> tuple[float, str]:
+    """The wheel-rail adhesion the rows are held against and where it comes from: the spec's
+    ``requirements.adhesion_limit``, else :data:`TSI_ADHESION`."""
+    stated = spec.requirements.adhesion_limit
+    if stated is not None:
+        return float(stated), "requirements.adhesion_limit"
+    return TSI_ADHESION, "TSI LOC&PAS 4.2.4.6.1"
+
+
+def mixed_vehicle(
+    s: st.StopSetup, faulty: tuple[np.ndarray, np.ndarray], nominal: tuple[np.ndarray, np.ndarray]
+) -> dict[str, Any]:
+    """The vehicle's stop with one faulty brake unit and n - 1 nominal ones, coupled through the one
+    vehicle speed, from each unit's friction force history (times [s], forces [N]).
+
+    k_r m dv/dt = m g s - (2 r_f / d_wheel) (F_f + (n - 1) F_nom)  ([PTMC07] Eq. 7 and 8 for the
+    whole vehicle), integrated by the trapezoidal rule on the union of the samples, to v_stop (the
+    last v_stop at the last deceleration in closed form, as :func:`stop.stop_metrics`). A unit's force
+    history does not depend on the speed the vehicle takes while it slides at constant mu without
+    fade (the brake sees the speed only through mu(v), the disc's heat and the standstill), so the
+    coupled stop is this one integration (the histories run past each unit's own standstill, at a
+    held speed, where needed). The adhesion each unit's axle demands, (F_i 2 r_f / d_wheel -
+    m_rot a) / (m_st g) per disc's share (the train's, :mod:`sehb_cli.train`), at its peak."""
+    veh = s.vehicle
+    n = int(s.spec.vehicle.discs)
+    t_f, f_f = faulty
+    t_n, f_n = nominal
+    end = min(float(t_f[-1]), float(t_n[-1]))
+    t = np.union1d(t_f[t_f <= end], t_n[t_n <= end])
+    force_f = np.interp(t, t_f, f_f)
+    force_n = np.interp(t, t_n, f_n)
+    m = float(veh.mass_per_disc)  # per disc: the vehicle's equation divided by n
+    k_r, lever = float(veh.rotary_inertia_factor), float(veh.lever)
+    acc = (m * GRAVITY * float(veh.slope) - lever * (force_f + (n - 1) * force_n) / n) / (k_r * m)
+    dt = np.diff(t)
+    v = s.speed + np.concatenate([[0.0], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * dt)])
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)])
+    below = np.nonzero(v <= st.STOP_SPEED)[0]
+    stopped = len(below) > 0
+    last = below[0] if stopped else len(t) - 1
+    distance = None
+    if stopped:
+        i = last
+        w = (v[i - 1] - st.STOP_SPEED) / (v[i - 1] - v[i]) if i > 0 else 0.0
+        distance = float(x[i - 1] + w * (x[i] - x[i - 1])) if i > 0 else 0.0
+        d_end = float(-acc[i])
+        distance += st.STOP_SPEED**2 / (2.0 * d_end) if d_end > 0 else 0.0
+    decel = -acc[: last + 1]
+    rot = (k_r - 1.0) * m
+    demand_f = (lever * force_f[: last + 1] - rot * decel) / (m * GRAVITY)
+    demand_n = (lever * force_n[: last + 1] - rot * decel) / (m * GRAVITY)
+    return {
+        "stopped": stopped,
+        "stopping_distance": distance,
+        "stopping_time": float(t[last]) if stopped else None,
+        "faulty_unit_adhesion_demand": float(demand_f.max()),
+        "nominal_unit_adhesion_demand": float(demand_n.max()),
+        "history_end": end,
+    }
+
+
+def _force(run: st.StopRun) -> tuple[np.ndarray, np.ndarray]:
+    return run.t, run.signals["friction_force"]
+
+
+def _case_rows(
+    label: str, mu: float, s: st.StopSetup, faults: list[Fault], rtol: float, standstill: bool = True
+) -> tuple[dict[str, Any], list[Row]]:
+    """The nominal stop at one friction case and every fault's row there: each fault at each of
+    its candidate starts (the faults of one start in one compiled batch), the worse kept, and the
+    vehicle's stop with that one unit faulty among nominal ones."""
+    nominal = st.run(s, rtol)
+    variants = [(i, v) for i, f in enumerate(faults) for v in _variants(f)]
+    runs = _runs(s, [v for _, v in variants], rtol, nominal)
+    tried: dict[int, list[tuple[Fault, float, st.StopRun, dict[str, Any]]]] = {}
+    for (i, v), done in zip(variants, runs, strict=True):
+        if done is not None:
+            t_on, faulted = done
+            tried.setdefault(i, []).append((v, t_on, faulted, effect(s, v, t_on, faulted, nominal)))
+    chosen: list[tuple[Fault, float, st.StopRun, dict[str, Any], list[dict[str, Any]]]] = []
+    for i in sorted(tried):
+        options = tried[i]
+        v, t_on, faulted, row_effect = min(options, key=lambda o: _worse(o[3]))
+        starts = [
+            {"start": o[0].start, "start_time": o[1]}
+            | {k: o[3][k] for k in ("stopping_distance", "force_fraction", "decelerates")}
+            for o in options
+        ]
+        chosen.append((v, t_on, faulted, row_effect, starts))
+    # the vehicle with one faulty unit: the nominal units' forces at a held speed (past their own
+    # standstill); a faulty unit that stops its own stop early (over-braking) run at a held speed too
+    held_s = _held(s)
+    held_nominal = _force(st.run(held_s, rtol))
+    vehicles = [mixed_vehicle(s, _force(c[2]), held_nominal) for c in chosen]
+    short = [k for k, c in enumerate(chosen) if c[2].metrics["stopped"] and not vehicles[k]["stopped"]]
+    for k, done in zip(short, _runs(held_s, [chosen[k][0] for k in short], rtol, nominal), strict=True):
+        if done is not None:
+            vehicles[k] = mixed_vehicle(s, _force(done[1]), held_nominal)
+    rows: list[Row] = []
+    limit, _ = adhesion_limit(s.spec)
+    for (v, t_on, faulted, row_effect, starts), vehicle in zip(chosen, vehicles, strict=True):
+        n_dist = nominal.metrics["stopping_distance"]
+        d = vehicle["stopping_distance"]
+        row_effect |= {
+            "worst_start": v.start if v.worst_start else None,
+            "starts": starts,
+            "vehicle_stopping_distance": d,
+            "vehicle_distance_increase": (d - n_dist) if (d is not None and n_dist is not None) else None,
+            "vehicle_adhesion_demand": max(
+                vehicle["faulty_unit_adhesion_demand"], vehicle["nominal_unit_adhesion_demand"]
+            ),
+        }
+        row_effect["vehicle_beyond_adhesion"] = row_effect["vehicle_adhesion_demand"] > limit
+        rows.append(Row(v, label, mu, row_effect, v.value(s)))
     m = nominal.metrics
     summary = {
         k: m[k]
         for k in ("stopped", "stopping_distance", "stopping_time", "mean_deceleration", "friction_force_mean")
-    } | {"mu": mu}
+    } | {"mu": mu, "hold_time": hold_time(nominal), "peak_adhesion_demand": m["peak_adhesion_demand"]}
     if standstill:
         summary["standstill"] = _standstill(s, nominal, rtol)
     return summary, rows

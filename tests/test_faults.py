@@ -16,6 +16,7 @@ from sehb_cli.io import load_spec
 from sehb_cli.model import core
 from sehb_cli.model.parameters import pack
 from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.views.faults import fault_spelling
 
 METRO = ROOT / "configs" / "metro-car.toml"
 SPEED = 40 / 3.6  # a short stop: the same physics in a fraction of the time
@@ -206,26 +207,117 @@ def small_table():
 
 
 def test_a_stop_with_the_fault_reproduces_its_row(small_table):
-    """`sehb stop --mu mu_min --fault F` gives the stopping distance of F's row at mu_min (the row
-    from a batch of the faults of one start, the stop on its own)."""
+    """`sehb stop --mu mu_min --fault F`, F the row's spelling in the table (its start where the
+    worse start was not the kind's default), gives the stopping distance of F's row at mu_min (the
+    row from a batch of the faults of one start, the stop on its own)."""
     spec, table = small_table
     for name in ("bias:force_sensor", "stuck:valve"):
         row = next(r for r in table.rows if r.fault.kind.name == name and r.case == "mu_min")
-        options = stop.StopOptions(mu=spec.friction.mu_min, friction="constant", faults=(name,))
+        spelling = fault_spelling(row)
+        options = stop.StopOptions(mu=spec.friction.mu_min, friction="constant", faults=(spelling,))
         alone = stop.stop(spec, options)
-        assert alone.metrics["stopping_distance"] == pytest.approx(row.effect["stopping_distance"], rel=1e-6)
+        expected = row.effect["stopping_distance"]
+        if expected is None:
+            assert alone.metrics["stopping_distance"] is None and spelling == "stuck:valve@command"
+        else:
+            assert alone.metrics["stopping_distance"] == pytest.approx(expected, rel=1e-6)
 
 
 def test_the_table_is_ordered_longest_first(small_table):
     _, table = small_table
     assert len(table.rows) == 6
     distances = [r.effect["stopping_distance"] for r in table.rows]
-    assert all(d is not None for d in distances)
-    assert distances == sorted(distances, reverse=True)
+    never = [d for d in distances if d is None]
+    assert distances[: len(never)] == never  # does not stop: first
+    stops = distances[len(never) :]
+    assert stops == sorted(stops, reverse=True)
     # a positive bias reads more force than there is: the brake under-brakes, the longest stop
-    assert table.rows[0].fault.kind.name == "bias:force_sensor"
-    assert table.rows[0].effect["force_fraction"] == pytest.approx(1 / 1.1, rel=0.03)
+    first = table.rows[len(never)]
+    assert first.fault.kind.name == "bias:force_sensor"
+    assert first.effect["force_fraction"] == pytest.approx(1 / 1.1, rel=0.03)
     assert table.checks == []  # no [requirements.faults]: no faults group
+
+
+def test_each_fault_at_the_worse_of_its_two_starts(small_table):
+    """A fault without a start runs at the command and in the hold; the row keeps the worse (no
+    deceleration first, then the longer stop) and names it. The spool stuck at its opening of the
+    moment: at the command it is closed (no force, no stop), in the hold nearly closed (a stop):
+    the command decides. The force reading lost: at the command the valve opens fully at once,
+    in the hold after the build-up: the later start over-brakes for less time, the longer stop."""
+    _, table = small_table
+    for row in table.rows:
+        e = row.effect
+        assert [s["start"] for s in e["starts"]] == ["command", "hold"]
+        assert e["worst_start"] == row.fault.start
+        keys = [faults._worse(s) for s in e["starts"]]
+        assert faults._worse(e) == min(keys)
+        assert e["start_time"] == next(s["start_time"] for s in e["starts"] if s["start"] == row.fault.start)
+    stuck = [r for r in table.rows if r.fault.kind.name == "stuck:valve"]
+    assert {r.effect["worst_start"] for r in stuck} == {"command"}
+    assert all(r.effect["stopping_distance"] is None for r in stuck)
+    lost = [r for r in table.rows if r.fault.kind.name == "loss:force_sensor"]
+    assert {r.effect["worst_start"] for r in lost} == {"hold"}
+    for r in lost:
+        at_command = next(s for s in r.effect["starts"] if s["start"] == "command")
+        assert r.effect["stopping_distance"] > at_command["stopping_distance"]
+
+
+def test_over_braking_rows_are_flagged_beyond_adhesion(small_table):
+    """Hand estimate: the force reading lost, the valve opens fully: the metro car stops from
+    80 km/h in some 30 m, a mean deceleration v0^2 / (2 (s - v0 t_on)) of several m/s^2, so the
+    peak adhesion demand (d + s g) / g is at least (that + s g) / g, far above the 0.15 the spec
+    declares (requirements.adhesion_limit): flagged, and named in the headline. A bias reading 10 %
+    high under-brakes: its demand stays under the nominal's peak (0.136 at mu_min)."""
+    spec, table = small_table
+    limit = spec.requirements.adhesion_limit
+    assert table.adhesion == (limit, "requirements.adhesion_limit")
+    v0, slope = spec.vehicle.max_speed, spec.requirements.slope
+    for row in table.rows:
+        e = row.effect
+        if row.fault.kind.name == "loss:force_sensor":
+            mean = v0**2 / (2 * (e["stopping_distance"] - v0 * e["start_time"]))
+            assert mean > 5.0
+            assert e["adhesion_demand"] >= (mean + slope * GRAVITY) / GRAVITY
+            assert e["beyond_adhesion"] and e["adhesion_limit"] == limit
+        if row.fault.kind.name == "bias:force_sensor":
+            assert e["adhesion_demand"] < table.nominals[row.case]["peak_adhesion_demand"]
+            assert not e["beyond_adhesion"]
+    headline = next(line for line in table.verdict() if line.startswith("Beyond the adhesion"))
+    assert "loss:force_sensor (mu_min)" in headline and "bias" not in headline
+
+
+def test_the_adhesion_without_a_stated_limit_is_tsis():
+    spec = load_spec().spec
+    assert spec.requirements.adhesion_limit is None
+    assert faults.adhesion_limit(spec) == (0.15, "TSI LOC&PAS 4.2.4.6.1")
+
+
+def test_the_vehicle_with_one_unit_without_force(metro):
+    """Hand estimate: one unit of n = 8 loses all its force at the command (the controller's power
+    loss), the other seven brake as nominal: the vehicle's brake deceleration is (n - 1) / n of
+    the nominal's, a_b = a_nom + g s / k_r, so a = (n - 1) / n a_b - g s / k_r, and with the nominal's
+    dead time t_e (from s_nom = v0 t_e + v0^2 / (2 a_nom)) s = v0 t_e + v0^2 / (2 a), within 2 %.
+    The check of the method: the same integration with the nominal unit in place of the faulty one
+    gives the nominal stop (0.1 %), and the force at a held speed is the nominal's up to its
+    standstill (the force does not depend on the speed at constant mu)."""
+    _, s, nominal = metro
+    n = s.spec.vehicle.discs
+    held = stop.run(faults._held(s))
+    before = nominal.t < nominal.metrics["stopping_time"] - 0.05
+    f_held = np.interp(nominal.t[before], held.t, held.signals["friction_force"])
+    assert np.max(np.abs(f_held - nominal.signals["friction_force"][before])) < 1e-3 * s.friction_target
+    same = faults.mixed_vehicle(s, faults._force(nominal), faults._force(held))
+    assert same["stopping_distance"] == pytest.approx(nominal.metrics["stopping_distance"], rel=1e-3)
+    dead = _run(s, "power_loss:controller")
+    vehicle = faults.mixed_vehicle(s, faults._force(dead), faults._force(held))
+    v0, veh = s.speed, s.vehicle
+    a_nom = nominal.metrics["mean_deceleration"]
+    s_nom = nominal.metrics["stopping_distance"]
+    t_e = (s_nom - v0**2 / (2 * a_nom)) / v0
+    gradient = GRAVITY * veh.slope / veh.rotary_inertia_factor
+    a = (n - 1) / n * (a_nom + gradient) - gradient
+    assert vehicle["stopping_distance"] == pytest.approx(v0 * t_e + v0**2 / (2 * a), rel=0.02)
+    assert vehicle["stopping_distance"] > s_nom
 
 
 def test_gate_faults_group_fails_and_names_the_fault(tmp_path):
@@ -245,7 +337,7 @@ def test_gate_faults_group_fails_and_names_the_fault(tmp_path):
 
 
 def test_cli_faults_json_and_stop_fault_errors(sehb):
-    run = sehb("faults", str(METRO), "--fault", "bias:force_sensor", "--fault", "stuck:valve", "--json")
+    run = sehb("faults", str(METRO), "--fault", "bias:force_sensor", "--fault", "gain:force_sensor", "--json")
     assert run.code == ExitCode.OK, run.err
     document = json.loads(run.out)
     entries = document["faults"]
@@ -253,6 +345,9 @@ def test_cli_faults_json_and_stop_fault_errors(sehb):
     for entry in entries:
         for key in ("stopping_distance", "force_fraction", "decelerates", "detectable", "kind"):
             assert key in entry
+        for key in ("worst_start", "starts", "adhesion_demand", "beyond_adhesion", "vehicle_stopping_distance"):
+            assert key in entry
+        assert entry["start"] == entry["worst_start"]
     assert entries[0]["stopping_distance"] == max(e["stopping_distance"] for e in entries)
     bad = sehb("stop", str(METRO), "--fault", "drift:force_sensor")
     assert bad.code == ExitCode.BAD_INPUT
