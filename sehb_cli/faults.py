@@ -63,6 +63,9 @@ TSI_ADHESION = 0.15
 ``requirements.adhesion_limit``, [-]: TSI LOC&PAS (Commission Regulation (EU) No 1302/2014),
 4.2.4.6.1, the limit of the calculated wheel-rail adhesion an emergency brake's performance may
 assume (0.15 from 30 to 250 km/h; 0.13 for units of seven axles or fewer)."""
+SLIDING_NAMED = 4
+"""The faults beyond the adhesion the headline names, the most demanding first (the JSON flags
+every row)."""
 HELD_MASS = 1e6
 """The mass factor of a unit run "at a held speed" (the vehicle's mass so large that its speed
 does not change): its friction force over the whole run, for the mixed vehicle, [-]."""
@@ -909,7 +912,12 @@ class FaultsResult:
         rows = [r for r in self.rows if not math.isnan(r.effect["force_fraction"])]
         return min(rows, key=lambda r: r.effect["force_fraction"]) if rows else None
 
-    def verdict(self) -> list[str]:
+    def verdict(self, name: Callable[[Row], str] | None = None) -> list[str]:
+        """The answers to the two approval questions, the vehicle's longest stop with one faulty
+        unit and the rows beyond the adhesion; ``name`` names a row (default :attr:`Row.name`,
+        SI; the report passes its ``--fault`` spelling)."""
+        if name is None:
+            name = _row_name
         lines = []
         failing = [label for label, n in self.nominals.items() if not n["stopped"]]
         if failing:
@@ -918,7 +926,7 @@ class FaultsResult:
                 "against a failing design."
             )
         removing = self.removing
-        names = sorted({f"{r.name} ({r.case})" for r in removing})
+        names = sorted({f"{name(r)} ({r.case})" for r in removing})
         if removing:
             lines.append(
                 f"A single failure can remove the emergency brake's deceleration: {len(names)} "
@@ -930,22 +938,32 @@ class FaultsResult:
             top = self.rows[0]
             d = top.effect["stopping_distance"]
             where = "does not stop" if d is None else f"stops in {d:,.0f} m"
-            lines.append(f"Longest single-fault stop: {top.name} at {top.case}: {where}.")
+            lines.append(f"Longest single-fault stop: {name(top)} at {top.case}: {where}.")
             vehicle = sorted(self.rows, key=lambda r: _vehicle_order(r.effect))[0]
             dv = vehicle.effect["vehicle_stopping_distance"]
             n = self.setup.spec.vehicle.discs
             lines.append(
-                f"With one of its {n} units faulty the vehicle's longest stop: {vehicle.name} at "
+                f"With one of its {n} units faulty the vehicle's longest stop: {name(vehicle)} at "
                 f"{vehicle.case}: " + ("does not stop." if dv is None else f"{dv:,.0f} m.")
             )
         sliding = self.sliding
         limit, source = self.adhesion
+        nominal = [
+            f"{n['peak_adhesion_demand']:.3f} at {label}"
+            for label, n in self.nominals.items()
+            if n["peak_adhesion_demand"] > limit
+        ]
         if sliding:
-            names = sorted({f"{r.name} ({r.case})" for r in sliding})
+            most = sorted(sliding, key=lambda r: -r.effect["adhesion_demand"])
+            named: dict[str, str] = {}  # each fault once, at its more demanding case
+            for r in most:
+                if len(named) < SLIDING_NAMED and name(r) not in named:
+                    named[name(r)] = f"{name(r)} ({r.case}) {r.effect['adhesion_demand']:.2f}"
             lines.append(
-                f"Beyond the adhesion ({limit:g}, {source}): {len(names)} fault cases demand more, up to "
-                f"{max(r.effect['adhesion_demand'] for r in sliding):.2f}: the wheels slide and their "
-                f"stops are not those shown: {', '.join(names)}"
+                f"Beyond the adhesion ({limit:g}, {source}): {len(sliding)} of {len(self.rows)} fault "
+                "cases demand more: the wheels slide and their stops are not those shown"
+                + (f"; the nominal stop itself demands {', '.join(nominal)}" if nominal else "")
+                + f"; the most: {', '.join(named.values())}"
             )
         else:
             lines.append(f"No single fault demands more adhesion than {limit:g} ({source}).")
@@ -961,6 +979,10 @@ class FaultsResult:
             "notices": self.notices,
             "wall_time": self.wall_time,
         }
+
+
+def _row_name(row: Row) -> str:
+    return row.name
 
 
 def _worse(e: dict[str, Any]) -> tuple[float, float]:

@@ -16,7 +16,7 @@ from sehb_cli.io import load_spec
 from sehb_cli.model import core
 from sehb_cli.model.parameters import pack
 from sehb_cli.physics.brake import GRAVITY
-from sehb_cli.views.faults import fault_spelling
+from sehb_cli.views.faults import FAULT_WIDTH, fault_spelling
 
 METRO = ROOT / "configs" / "metro-car.toml"
 SPEED = 40 / 3.6  # a short stop: the same physics in a fraction of the time
@@ -283,7 +283,8 @@ def test_over_braking_rows_are_flagged_beyond_adhesion(small_table):
             assert e["adhesion_demand"] < table.nominals[row.case]["peak_adhesion_demand"]
             assert not e["beyond_adhesion"]
     headline = next(line for line in table.verdict() if line.startswith("Beyond the adhesion"))
-    assert "loss:force_sensor (mu_min)" in headline and "bias" not in headline
+    assert "loss:force_sensor (mu_max)" in headline and "bias" not in headline
+    assert "the nominal stop itself" not in headline
 
 
 def test_the_adhesion_without_a_stated_limit_is_tsis():
@@ -406,3 +407,37 @@ def test_cli_stop_with_a_fault_reports_it_and_faults_exit_1_on_its_requirement(s
     run = sehb("faults", str(path), "--fault", "power_loss:controller")
     assert run.code == ExitCode.CHECK_FAILED
     assert "A single failure can remove" in run.out and "fault_force_fraction" in run.out
+
+
+def test_cli_faults_on_a_dask_cluster_gives_the_local_table(sehb):
+    """`sehb faults --scheduler ADDRESS` end to end on a Dask cluster started here (in this process:
+    one worker thread, the compiled core already loaded) gives the table of `--jobs 2`, row for row."""
+    distributed = pytest.importorskip("distributed")
+    args = ["faults", str(METRO), "--fault", "bias:force_sensor", "--fault", "stuck:valve", "--json"]
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        remote = sehb(*args, "--scheduler", cluster.scheduler_address)
+    local = sehb(*args, "--jobs", "2")
+    assert remote.code == local.code == ExitCode.OK, remote.err + local.err
+    a, b = json.loads(remote.out), json.loads(local.out)
+    assert len(a["faults"]) == 4
+    assert a["faults"] == b["faults"] and a["nominal"] == b["nominal"] and a["verdict"] == b["verdict"]
+
+
+def test_the_table_fits_80_columns_and_reads_back_as_faults(sehb):
+    """The text table at 80 columns, no line longer: a fault's --fault spelling longer than its
+    column goes on on a second line, and the two lines joined parse back to the row's fault."""
+    long = ("leakage:supporting_seal", "stuck_open:check_valve_lp_a")
+    run = sehb("faults", str(METRO), *[a for name in long for a in ("--fault", name)])
+    assert run.code == ExitCode.OK, run.err
+    lines = run.out.splitlines()
+    assert max(len(line) for line in lines) <= 80
+    body = lines[lines.index(next(x for x in lines if x.startswith("fault (--fault)"))) + 2 :]
+    read = []
+    for first, second in zip(body, body[1:]):
+        if second.startswith(" ") and not first.startswith(" ") and ":" in first.split()[0]:
+            read.append(faults.parse(first[: FAULT_WIDTH].strip() + second[: FAULT_WIDTH].strip()))
+    assert {f.kind.name for f in read} == set(long) and len(read) == 4
+    for f in read:
+        assert f.magnitude == pytest.approx(f.kind.default(None) if f.kind.unit != "1" else 1.0, rel=1e-3)

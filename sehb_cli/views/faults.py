@@ -63,7 +63,7 @@ def _wrapped(text: str, width: int = FAULT_WIDTH) -> str:
 def render_faults(console: Console, result, source: str) -> None:
     """The verdict lines first, the nominal stops, the table longest stop first, checks."""
     console.print(Text.assemble(("SEHB single failures", "bold"), f"  {source}"))
-    for line in result.verdict():
+    for line in result.verdict(fault_spelling):
         console.print(Text(line, style="bold"))
     s = result.setup
     nominal = ", ".join(
