@@ -1166,7 +1166,7 @@ def _case_rows(
             vehicles[k] = mixed_vehicle(s, _force(done[1]), held_nominal)
     rows: list[Row] = []
     limit, _ = adhesion_limit(s.spec)
-    for (v, t_on, faulted, row_effect, starts), vehicle in zip(chosen, vehicles, strict=True):
+    for (v, _, _, row_effect, starts), vehicle in zip(chosen, vehicles, strict=True):
         n_dist = nominal.metrics["stopping_distance"]
         d = vehicle["stopping_distance"]
         row_effect |= {
@@ -1284,6 +1284,12 @@ def table(
                 f"the nominal stop at {label} ({summary['mu']:.3g}) does not stop: every fault's "
                 "distance is then 'never' and its force fraction is against a failing nominal"
             )
+    if float(cases[0][2].params.fade_rate) > 0:
+        result.notices.append(
+            "the lining fades ([friction] fade_rate): the vehicle with one faulty unit takes each unit's "
+            "force at the speed it was simulated at (its own stop, or a held speed past it), not at the "
+            "vehicle's, so its disc temperatures and fade are that stop's (an approximation)"
+        )
     result.checks = checks(spec, result)
     result.wall_time = time.perf_counter() - start
     return result

@@ -914,7 +914,8 @@ class FaultEntry(Section):
     component: str = Field(description="Component, e.g. valve, force_sensor, check_valve_a_hp")
     start: str | float | None = Field(
         default=None,
-        description="Start: 'command', 'hold', or a time from the command [s]; default the kind's",
+        description="Start: 'command', 'hold', or a time from the command [s]; default: sehb faults "
+        "runs it at the command and in the hold and keeps the worse (sehb stop: the kind's start)",
     )
     speed: Speed | None = Field(default=None, ge=0, le=200, description="Start at this vehicle speed [m/s]")
     duration: str | float | None = Field(default=None, description="Duration [s]; default to the end")

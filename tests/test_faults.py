@@ -346,7 +346,13 @@ def test_cli_faults_json_and_stop_fault_errors(sehb):
     for entry in entries:
         for key in ("stopping_distance", "force_fraction", "decelerates", "detectable", "kind"):
             assert key in entry
-        for key in ("worst_start", "starts", "adhesion_demand", "beyond_adhesion", "vehicle_stopping_distance"):
+        for key in (
+            "worst_start",
+            "starts",
+            "adhesion_demand",
+            "beyond_adhesion",
+            "vehicle_stopping_distance",
+        ):
             assert key in entry
         assert entry["start"] == entry["worst_start"]
     assert entries[0]["stopping_distance"] == max(e["stopping_distance"] for e in entries)
@@ -435,9 +441,9 @@ def test_the_table_fits_80_columns_and_reads_back_as_faults(sehb):
     assert max(len(line) for line in lines) <= 80
     body = lines[lines.index(next(x for x in lines if x.startswith("fault (--fault)"))) + 2 :]
     read = []
-    for first, second in zip(body, body[1:]):
+    for first, second in zip(body, body[1:], strict=False):
         if second.startswith(" ") and not first.startswith(" ") and ":" in first.split()[0]:
-            read.append(faults.parse(first[: FAULT_WIDTH].strip() + second[: FAULT_WIDTH].strip()))
+            read.append(faults.parse(first[:FAULT_WIDTH].strip() + second[:FAULT_WIDTH].strip()))
     assert {f.kind.name for f in read} == set(long) and len(read) == 4
     for f in read:
         assert f.magnitude == pytest.approx(f.kind.default(None) if f.kind.unit != "1" else 1.0, rel=1e-3)
