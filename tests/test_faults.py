@@ -159,6 +159,9 @@ def test_spec_faults_replace_the_catalogue_entry_and_errors_name_the_entry(tmp_p
     path.write_text(text + '\n[[faults]]\nkind = "bias"\ncomponent = "force_sensor"\nmagnitude = "2 kN"\n')
     stated = faults.from_spec(load_spec(path).spec)
     assert stated[0].magnitude == 2000.0 and stated[0].kind.name == "bias:force_sensor"
+    assert stated[0].worst_start  # no start: the table tries the command and the hold
+    assert not faults.parse("bias:force_sensor@hold").worst_start  # a start given is kept
+    assert not faults.parse("worn:pads").worst_start  # a condition at the command: the command only
     table_faults = faults.chosen(load_spec(path).spec)
     bias = [f for f in table_faults if f.kind.name == "bias:force_sensor"]
     assert [f.magnitude for f in bias] == [2000.0]
