@@ -974,6 +974,7 @@ class FaultsResult:
             "verdict": self.verdict(),
             "nominal": self.nominals,
             "faults": [r.to_dict() for r in self.rows],
+            "adhesion": dict(zip(("limit", "source"), self.adhesion, strict=True)),
             "checks": [dataclasses.asdict(c) for c in self.checks],
             "passed": self.passed,
             "notices": self.notices,
