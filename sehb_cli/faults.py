@@ -1104,7 +1104,7 @@ def mixed_vehicle(
     dt = np.diff(t)
     v = s.speed + np.concatenate([[0.0], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * dt)])
     x = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)])
-    below = np.nonzero(v <= st.STOP_SPEED)[0]
+    below = np.nonzero(v <= st.STOP_SPEED * (1.0 + 1e-6))[0]  # as stop_metrics: a run ends on v_stop
     stopped = len(below) > 0
     last = below[0] if stopped else len(t) - 1
     distance = None
