@@ -30,7 +30,7 @@ from sehb_cli.errors import IntegrationError, SpecError, ValidityError
 from sehb_cli.model import core
 from sehb_cli.model.vehicle import StopModel
 from sehb_cli.ode import compiled
-from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.physics.brake import GRAVITY, wheel_adhesion_demand
 from sehb_cli.resolved import Design
 from sehb_cli.sizing import Check
 from sehb_cli.spec import Spec
@@ -1089,7 +1089,8 @@ def mixed_vehicle(
     fade (the brake sees the speed only through mu(v), the disc's heat and the standstill), so the
     coupled stop is this one integration (the histories run past each unit's own standstill, at a
     held speed, where needed). The adhesion each unit's axle demands, (F_i 2 r_f / d_wheel -
-    m_rot a) / (m_st g) per disc's share (the train's, :mod:`sehb_cli.train`), at its peak."""
+    m_rot a) / (m_st g) per disc's share (:func:`physics.brake.wheel_adhesion_demand`, the
+    train's), at its peak."""
     veh = s.vehicle
     n = int(s.spec.vehicle.discs)
     t_f, f_f = faulty
@@ -1116,8 +1117,8 @@ def mixed_vehicle(
         distance += st.STOP_SPEED**2 / (2.0 * d_end) if d_end > 0 else 0.0
     decel = -acc[: last + 1]
     rot = (k_r - 1.0) * m
-    demand_f = (lever * force_f[: last + 1] - rot * decel) / (m * GRAVITY)
-    demand_n = (lever * force_n[: last + 1] - rot * decel) / (m * GRAVITY)
+    demand_f = wheel_adhesion_demand(lever * force_f[: last + 1], rot, decel, m)
+    demand_n = wheel_adhesion_demand(lever * force_n[: last + 1], rot, decel, m)
     return {
         "stopped": stopped,
         "stopping_distance": distance,

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 
 from sehb_cli.errors import SpecError, ValidityError
-from sehb_cli.physics.brake import GRAVITY
+from sehb_cli.physics.brake import GRAVITY, wheel_adhesion_demand
 from sehb_cli.sizing import Check
 from sehb_cli.train_spec import TrainSpec, TrainVehicle
 
@@ -804,7 +804,7 @@ def integrate(
         decel, _, friction, capped, asked = forces(t, xx, vv, right)
         # the adhesion the brake asks for (before the cap): (F_i - m_rot,i a) / (m_st,i g); above
         # the adhesion exactly where the cap acts
-        demand = (asked - forces.rot * decel[:, None]) / (masses * GRAVITY)
+        demand = wheel_adhesion_demand(asked, forces.rot, decel[:, None], masses)
         avail = np.interp(np.maximum(vv, 0), train.adhesion_speeds, train.adhesion_values)
         avail = (avail * forces.adhesion)[:, None]
         peak[active] = np.maximum(peak[active], demand[active])

@@ -290,6 +290,18 @@ def test_over_braking_rows_are_flagged_beyond_adhesion(small_table):
     assert "the nominal stop itself" not in headline
 
 
+def test_one_adhesion_definition_for_a_row_an_axle_and_a_train():
+    """The train's tau = (F_B - m_rot a) / (m_st g) is, for one vehicle braking alone on the slope s
+    (F_B = m (k_r a + s g) at the wheels, m_rot = (k_r - 1) m), the row's (a + s g) / g."""
+    from sehb_cli.physics.brake import adhesion_demand, wheel_adhesion_demand
+
+    m, k_r, s, a = 4e4, 1.08, 0.04, 1.2
+    force = m * (k_r * a + s * GRAVITY)
+    assert wheel_adhesion_demand(force, (k_r - 1) * m, a, m) == pytest.approx(
+        adhesion_demand(a, s), rel=1e-12
+    )
+
+
 def test_the_adhesion_without_a_stated_limit_is_tsis():
     spec = load_spec().spec
     assert spec.requirements.adhesion_limit is None

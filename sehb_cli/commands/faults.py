@@ -35,11 +35,13 @@ def faults(
 ) -> None:
     """Single failures: the nominal stop, then every single fault at mu_min and mu_max.
 
-    Each fault (valve, controller, sensors, hydraulics, mechanics; docs/faults.md) starts at its
-    worst plausible time (the brake command, or the hold), for one brake unit. The table gives the
-    force left, the stopping distance and its increase, whether the brake still decelerates, the
-    time to a safe state and what detects the fault, longest stop first; the first lines answer
-    whether a single failure can remove the deceleration and which gives the longest stop.
+    Each fault (valve, controller, sensors, hydraulics, mechanics; docs/faults.md) runs at the
+    brake command and in the hold, the worse kept, for one brake unit. The table gives the force
+    left, the stopping distance and its increase, the vehicle's stop with that one unit faulty,
+    whether the brake still decelerates, the time to a safe state, what detects the fault and the
+    adhesion it demands (flagged beyond the spec's adhesion_limit, or TSI's 0.15), longest stop
+    first; the first lines answer whether a single failure can remove the deceleration and which
+    gives the longest stop.
     Exit 0 when the spec's [requirements.faults] hold (or it has none), 1 when not, 2 on bad input,
     3 when an integration fails.
     """

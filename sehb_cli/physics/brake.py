@@ -73,6 +73,22 @@ def adhesion_demand(deceleration: float, slope: float) -> float:
     return (deceleration + slope * GRAVITY) / GRAVITY
 
 
+def wheel_adhesion_demand(brake_force, rotating_mass, deceleration, static_mass):
+    """Wheel-rail adhesion an axle (or a vehicle) demands under its brake force, [-].
+
+    tau = (F_B - m_rot a) / (m_st g): the brake force less what decelerates the rotating masses,
+    over the static weight (EN 14531-1, as RailProfAC/RailwayBrakeCalculation works it). For one
+    vehicle braking alone on the down-gradient s this is :func:`adhesion_demand`, (a + s g) / g.
+    Floats or arrays.
+
+    brake_force : F_B at the wheel-rail contact's radius, [N]
+    rotating_mass : m_rot, the rotating masses' equivalent, [kg]
+    deceleration : a, [m/s^2]
+    static_mass : m_st, [kg]
+    """
+    return (brake_force - rotating_mass * deceleration) / (static_mass * GRAVITY)
+
+
 def kinetic_energy_per_disc(mass: float, discs: int, rotary_inertia_factor: float, speed: float) -> float:
     """Kinetic energy, rotating masses included, that one disc absorbs, [J].
 
