@@ -477,7 +477,27 @@ def _magnitude(kind: Kind, text: Any, where: str) -> float | None:
             raise ValidityError(
                 f"{where}: {kind.name} magnitude {value:g}; expected a value >= 0", field=where
             )
+        if kind.kind == "leakage" and value > MAX_LEAKAGE:
+            bare = " (a number without a unit is SI)" if _unitless(text) else ""
+            raise ValidityError(
+                f"{where}: {kind.name} magnitude {value:g} m^3/(s*Pa){bare}; expected at most "
+                f"{MAX_LEAKAGE:g} m^3/(s*Pa) ({MAX_LEAKAGE * 6e4 * 1e5:g} l/(min*bar)), as valve.leakage, "
+                "e.g. '0.0015 l/(min*bar)'",
+                field=where,
+            )
     return value
+
+
+MAX_LEAKAGE = 1e-10
+"""The largest leakage conductance a fault may add, [m^3/(s*Pa)]: valve.leakage's own limit."""
+
+
+def _unitless(text: Any) -> bool:
+    try:
+        float(str(text).strip())
+    except ValueError:
+        return False
+    return True
 
 
 def _start(text: Any, where: str) -> tuple[str | float, float | None]:
@@ -929,11 +949,12 @@ class FaultsResult:
         names = sorted({f"{name(r)} ({r.case})" for r in removing})
         if removing:
             lines.append(
-                f"A single failure can remove the emergency brake's deceleration: {len(names)} "
-                f"fault cases do: {', '.join(names)}"
+                f"A single failure can remove a brake unit's deceleration: {len(names)} fault cases do "
+                f"(each in every unit alike, as a common cause would: then the vehicle's too): "
+                f"{', '.join(names)}"
             )
         else:
-            lines.append("No single failure removes the emergency brake's deceleration.")
+            lines.append("No single failure removes a brake unit's deceleration, even in every unit alike.")
         if self.rows:
             top = self.rows[0]
             d = top.effect["stopping_distance"]
@@ -942,9 +963,14 @@ class FaultsResult:
             vehicle = sorted(self.rows, key=lambda r: _vehicle_order(r.effect))[0]
             dv = vehicle.effect["vehicle_stopping_distance"]
             n = self.setup.spec.vehicle.discs
+            still = (
+                "the vehicle decelerates under every single fault"
+                if all(r.effect["vehicle_stopping_distance"] is not None for r in self.rows)
+                else "some single faults leave the vehicle without a stop"
+            )
             lines.append(
-                f"With one of its {n} units faulty the vehicle's longest stop: {name(vehicle)} at "
-                f"{vehicle.case}: " + ("does not stop." if dv is None else f"{dv:,.0f} m.")
+                f"With one of its {n} units faulty (the others nominal) {still}; its longest stop: "
+                f"{name(vehicle)} at {vehicle.case}: " + ("does not stop." if dv is None else f"{dv:,.0f} m.")
             )
         sliding = self.sliding
         limit, source = self.adhesion

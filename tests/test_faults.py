@@ -462,3 +462,15 @@ def test_the_table_fits_80_columns_and_reads_back_as_faults(sehb):
     assert {f.kind.name for f in read} == set(long) and len(read) == 4
     for f in read:
         assert f.magnitude == pytest.approx(f.kind.default(None) if f.kind.unit != "1" else 1.0, rel=1e-3)
+
+
+def test_a_leakage_fault_beyond_what_a_valve_can_leak_is_refused(sehb):
+    """'leakage:actuator_seal=0.0015', the first line of a wrapped spelling without its unit, is
+    0.0015 m^3/(s*Pa) in SI, 1e7 times the data sheet's: exit 2 naming the SI reading and the
+    spelling expected, not a stop that fails to integrate (exit 3)."""
+    bad = sehb("stop", "--fault", "leakage:actuator_seal=0.0015", "--no-compare")
+    assert bad.code == ExitCode.BAD_INPUT, bad.err
+    assert "a number without a unit is SI" in bad.err and "l/(min*bar)" in bad.err
+    with pytest.raises(ValidityError, match="expected at most 1e-10"):
+        faults.parse("leakage:valve=2e-10")
+    assert faults.parse("leakage:valve=0.0015 l/(min*bar)").magnitude == pytest.approx(2.5e-13)
