@@ -455,6 +455,7 @@ def test_the_table_fits_80_columns_and_reads_back_as_faults(sehb):
     lines = run.out.splitlines()
     assert max(len(line) for line in lines) <= 80
     body = lines[lines.index(next(x for x in lines if x.startswith("fault (--fault)"))) + 2 :]
+    body = body[: body.index(next(x for x in body if x.startswith("fault: its --fault spelling")))]
     read = []
     for first, second in zip(body, body[1:], strict=False):
         if second.startswith(" ") and not first.startswith(" ") and ":" in first.split()[0]:
