@@ -53,5 +53,17 @@ def render_limit_cycle(console: Console, result, source: str) -> None:
             + (f"{removing * 100:g} %" if removing is not None else "none of those tried")
         )
     notes(console, result.notices)
-    verdict = "no limit cycle at any point" if result.passed else "a limit cycle at some point"
+    console.print(
+        Text(
+            f"horizon: {result.horizon:g} s steps with mu held constant at each point. Over a whole stop mu "
+            "changes with the speed and the law steps the force within its band as it follows: that "
+            "ripple is not a limit cycle; sehb stop's hold_hunting judges it (against the law's band)",
+            style="dim",
+        )
+    )
+    verdict = (
+        f"no limit cycle at any point ({result.horizon:g} s steps, mu constant)"
+        if result.passed
+        else f"a limit cycle at some point ({result.horizon:g} s steps, mu constant)"
+    )
     console.print(Text(verdict, style="bold green" if result.passed else "bold red"))
