@@ -125,7 +125,8 @@ def render_faults(console: Console, result, source: str) -> None:
             f"run, {result.setup.t_end:.0f} s from the command); veh. [m]: the vehicle's stop with this "
             "one unit faulty and the others nominal; safe [s]: time until the friction force settles "
             "within 5 % (held, or released: settled, yet no brake; dec. says which); by: what "
-            "detects it, E the control error, S the command saturated (the controller's own signals), D the deceleration (the superior control "
+            "detects it, E the control error, S the command saturated (the controller's own signals), "
+            "D the deceleration (the superior control "
             "unit); adh.: the peak adhesion demand (d + s g) / g, ! beyond the adhesion: the wheels "
             "slide and the stop is not the one shown",
             style="dim",
