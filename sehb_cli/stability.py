@@ -300,7 +300,8 @@ class StabilityResult:
         if not fails:
             return "passes over the plausible ranges"
         k, name, value, end, unit = min(fails)
-        return f"fails at the {end} end of {name} ({value:g} {unit}: K_max {k:.3g} 1/N)"
+        shown = {"1": "", "x": " x"}.get(unit, f" {unit}")
+        return f"fails at the {end} end of {name} ({value:g}{shown}: K_max {k:.3g} 1/N)"
 
     @property
     def worst_hold(self) -> VerifiedPoint | None:
