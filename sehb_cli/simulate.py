@@ -400,7 +400,29 @@ def step_response(spec: Spec | Design, options: StepOptions) -> StepResponse:
     checks = requirement_checks(spec, metrics, options)
     if options.valve_open is not None:
         notices.append(f"open loop: valve held at {options.valve_open:+g} of full opening, no controller")
+    notices += drift_notice(spec, metrics, options)
     return StepResponse(options, params, t, states, signals, events, metrics, checks, stats, notices)
+
+
+def drift_notice(spec: Spec, metrics: dict[str, Any], options: StepOptions) -> list[str]:
+    """What the step's tail says of a whole stop: the piston's drift towards its loaded end stop and
+    how long the stroke left lasts at it, against the longest stop of the spec (the step judges
+    neither; ``sehb stop`` and ``check-stability`` do)."""
+    from sehb_cli.sizing import deceleration
+
+    rate, reserve = metrics.get("drift_rate"), metrics.get("stroke_reserve")
+    if rate is None or reserve is None or rate <= 1e-6:  # below 1 um/s: no drift worth a line
+        return []
+    d, _ = deceleration(spec)
+    longest = spec.vehicle.max_speed / d
+    lasts = reserve / rate
+    return [
+        f"over the last {TAIL_FRACTION * options.t_end:g} s the supporting piston drifts "
+        f"{rate * 1e3:+.2f} mm/s "
+        f"towards its end stop, {reserve * 1e3:.1f} mm left: {lasts:.1f} s at that rate, against a stop of "
+        f"up to {longest:.1f} s from {spec.vehicle.max_speed * 3.6:.0f} km/h (a step judges neither; "
+        "sehb stop judges the hold, sehb check-stability the gain over the stop)"
+    ]
 
 
 def _first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float | None:

@@ -160,3 +160,15 @@ def test_explicit_method_with_too_large_a_step_fails_cleanly():
 def test_bad_options_are_refused(options, fragment):
     with pytest.raises(ValidityError, match=fragment):
         options.validate()
+
+
+def test_a_step_says_how_long_its_drift_would_hold_over_a_stop(sehb):
+    """The prototype's step: its piston drifts in the tail (the leak) and the report says how long
+    the stroke left lasts against the longest stop, and which commands judge the hold."""
+    import json as _json
+
+    doc = _json.loads(sehb("simulate", "--step", "5000N", "--json").out)
+    (line,) = [n for n in doc["notices"] if "drifts" in n]
+    rate, left = doc["metrics"]["drift_rate"], doc["metrics"]["stroke_reserve"]
+    assert rate > 1e-3 and f"{rate * 1e3:+.2f} mm/s" in line and f"{left / rate:.1f} s at that rate" in line
+    assert "27.8 s from 120 km/h" in line and "sehb stop judges the hold" in line
