@@ -61,6 +61,9 @@ class Check:
     source: str
     hint: str = ""
     """What to change where the check fails: the field, the direction and how much."""
+    case: str = ""
+    """The case that decided the check where it is the worst of several runs (a friction case such
+    as "mu 0.45", :func:`sehb_cli.stop.worst_checks`); empty for a check of one run."""
 
     @classmethod
     def of(

@@ -612,9 +612,33 @@ class FrictionCase:
     mu: float | None  # None: the spec's state-dependent model
     sehb: dict[str, Any]
     conventional: dict[str, Any]
+    stop_metrics: dict[str, Any] = field(default_factory=dict, repr=False)  # the SEHB stop's, whole
 
     def to_dict(self) -> dict[str, Any]:
         return {"case": self.label, "mu": self.mu, "sehb": self.sehb, "conventional": self.conventional}
+
+
+@dataclass
+class RangeCase:
+    """The stop's checks at one friction case of the verdict (:func:`range_cases`)."""
+
+    label: str
+    mu: float | None  # None: the spec's state-dependent model
+    metrics: dict[str, Any]
+    checks: list[Check]
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "case": self.label,
+            "mu": self.mu,
+            "passed": self.passed,
+            "checks": [dataclasses.asdict(c) for c in self.checks],
+            "metrics": self.metrics,
+        }
 
 
 @dataclass
@@ -625,6 +649,9 @@ class StopResult:
     checks: list[Check]
     cases: list[FrictionCase]
     notices: list[str] = field(default_factory=list)
+    friction_range: list[RangeCase] = field(default_factory=list)
+    """The checks at each friction case of the verdict; ``checks`` is the worst of them (one case:
+    empty, ``checks`` are the main stop's)."""
 
     @property
     def metrics(self) -> dict[str, Any]:
@@ -651,6 +678,12 @@ class StopResult:
                 "cases": [c.to_dict() for c in self.cases],
                 "sehb_distance_spread": self.spread("sehb"),
                 "conventional_distance_spread": self.spread("conventional"),
+            },
+            "friction_range": {
+                "cases": [c.to_dict() for c in self.friction_range],
+                "note": "checks is the worst of these cases per check (its case names the one that "
+                "decided it); metrics is the main stop's (the spec's friction: mu_min, or its "
+                "state-dependent model)",
             },
             "integrator": self.run.integrator,
             "notices": self.notices,
@@ -696,7 +729,18 @@ def stop_checks(s: StopSetup, metrics: dict[str, Any], at_max_speed: bool) -> li
         from sehb_cli import switching
 
         ripple = switching.ripple_limit(s.spec)
-    checks += verdicts.hold_checks(req, metrics, s.reference, horizon, ripple)
+    checks += verdicts.hold_checks(
+        req,
+        metrics,
+        s.reference,
+        horizon,
+        ripple,
+        # the seat valves pass nothing when closed; only the 4/3 spool leaks (valve.leakage)
+        leakage=0.0 if s.spec.valve.kind == "2/2 switching" else float(s.spec.valve.leakage),
+        mu_required=float(
+            brake.mu_required(s.params.gear_ratio, s.params.area_a, s.params.actuator_area_bore)
+        ),
+    )
     if req.adhesion_limit is not None:
         checks.append(
             Check.of(
@@ -740,6 +784,37 @@ def stop_checks(s: StopSetup, metrics: dict[str, Any], at_max_speed: bool) -> li
     return checks
 
 
+def range_cases(spec: Spec, options: StopOptions) -> list[tuple[str, float | None]]:
+    """The friction cases the stop's verdict is taken over, the main stop's first.
+
+    One case where the options pin the friction (``--mu``, ``--friction``) or set faults. Else the
+    spec's friction range, over which a verdict must hold: with a constant model its two ends,
+    mu_min (the main stop) and mu_max; with the state-dependent model the model's stop (the main
+    one: mu follows pad pressure, speed and temperature through the stop) and a stop at constant
+    mu_min and at constant mu_max, a pad at either end of the range it is declared for over the
+    whole stop (what the sizing, Eq. 11, and check-stability assume of it)."""
+    fr = spec.friction
+    if options.mu is not None or options.friction is not None or options.faults:
+        return []
+    ends = [(f"mu {mu:.3g}", mu) for mu in dict.fromkeys((fr.mu_min, fr.mu_max))]
+    if fr.model == "state-dependent":
+        return [("state-dependent", None), *ends]
+    return ends
+
+
+def worst_checks(cases: list[RangeCase]) -> list[Check]:
+    """Per check (in the first case's order), the one of the case with the least margin (a failure
+    before a pass at the same margin, the first case at a tie), named by its ``case`` and at the
+    end of its description."""
+    names = list(dict.fromkeys(ch.name for c in cases for ch in c.checks))
+    out = []
+    for name in names:
+        candidates = [(ch, c.label) for c in cases for ch in c.checks if ch.name == name]
+        check, label = min(candidates, key=lambda cl: (cl[0].margin, cl[0].passed))
+        out.append(dataclasses.replace(check, case=label, description=f"{check.description}; at {label}"))
+    return out
+
+
 def friction_cases(spec: Spec, options: StopOptions) -> list[tuple[str, float | None]]:
     """The friction cases of the comparison: the spec's model (if state-dependent) and constant
     mu_min, the middle of the range and mu_max."""
@@ -762,8 +837,17 @@ def _case(
         else run(dataclasses.replace(s, params=dataclasses.replace(s.params, mu=mu)), rtol)
     )
     return FrictionCase(
-        label, mu, _case_metrics(sehb_run.metrics), conventional(s, build_up(sehb_run, s.reference), mu)
+        label,
+        mu,
+        _case_metrics(sehb_run.metrics),
+        conventional(s, build_up(sehb_run, s.reference), mu),
+        sehb_run.metrics,
     )
+
+
+def _range_metrics(s: StopSetup, mu: float | None, rtol: float) -> dict[str, Any]:
+    """The metrics of the SEHB stop at one friction case of the verdict, without the comparison."""
+    return run(dataclasses.replace(s, params=dataclasses.replace(s.params, mu=mu)), rtol).metrics
 
 
 def stop(spec: Spec | Design, options: StopOptions, jobs: int = 1) -> StopResult:
@@ -776,25 +860,33 @@ def stop(spec: Spec | Design, options: StopOptions, jobs: int = 1) -> StopResult
     if options.faults:
         return _faulted(s, options)
     cases_wanted = friction_cases(s.spec, options) if options.compare else []
-    same = [
-        (mu is None and s.params.mu is None) or (mu is not None and s.params.mu == mu)
-        for _, mu in cases_wanted
-    ]
-    others = [(label, mu) for (label, mu), is_main in zip(cases_wanted, same, strict=True) if not is_main]
+
+    def is_main(mu: float | None) -> bool:
+        return (mu is None and s.params.mu is None) or (mu is not None and s.params.mu == mu)
+
+    others = [(label, mu) for label, mu in cases_wanted if not is_main(mu)]
+    # the verdict's friction cases the comparison does not run already (none when it is on)
+    compared = {mu for _, mu in cases_wanted}
+    verdict_cases = range_cases(s.spec, options)
+    extra = [(label, mu) for label, mu in verdict_cases if not is_main(mu) and mu not in compared]
     results: dict[str, FrictionCase] = {}
-    if jobs > 1 and others:
+    extra_metrics: dict[str, dict[str, Any]] = {}
+    if jobs > 1 and (others or extra):
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(max_workers=min(jobs - 1, len(others))) as pool:
+        with ProcessPoolExecutor(max_workers=min(jobs - 1, len(others) + len(extra))) as pool:
             futures = {label: pool.submit(_case, s, label, mu, options.rtol) for label, mu in others}
+            extra_futures = {label: pool.submit(_range_metrics, s, mu, options.rtol) for label, mu in extra}
             main = run(s, options.rtol)
             results = {label: future.result() for label, future in futures.items()}
+            extra_metrics = {label: future.result() for label, future in extra_futures.items()}
     else:
         main = run(s, options.rtol)
         results = {label: _case(s, label, mu, options.rtol) for label, mu in others}
+        extra_metrics = {label: _range_metrics(s, mu, options.rtol) for label, mu in extra}
     cases = [
-        _case(s, label, mu, options.rtol, main) if is_main else results[label]
-        for (label, mu), is_main in zip(cases_wanted, same, strict=True)
+        _case(s, label, mu, options.rtol, main) if is_main(mu) else results[label]
+        for label, mu in cases_wanted
     ]
     notices = []
     at_max = options.speed is None or abs(options.speed - s.spec.vehicle.max_speed) < 1e-9
@@ -822,7 +914,17 @@ def stop(spec: Spec | Design, options: StopOptions, jobs: int = 1) -> StopResult
             note += f", and the force hunts by up to {m['force_deviation_max'] * 100:.0f} %"
         notices.append(note)
     checks = stop_checks(s, main.metrics, at_max)
-    return StopResult(options, s, main, checks, cases, notices)
+    by_mu = {c.mu: c.stop_metrics for c in cases}
+    ranged = []
+    for label, mu in verdict_cases:
+        metrics = main.metrics if is_main(mu) else extra_metrics.get(label) or by_mu[mu]
+        case_setup = dataclasses.replace(s, params=dataclasses.replace(s.params, mu=mu))
+        ranged.append(RangeCase(label, mu, metrics, stop_checks(case_setup, metrics, at_max)))
+    if len(ranged) > 1:
+        checks = worst_checks(ranged)
+    else:
+        ranged = []
+    return StopResult(options, s, main, checks, cases, notices, ranged)
 
 
 def _faulted(s: StopSetup, options: StopOptions) -> StopResult:

@@ -367,3 +367,12 @@ def _si_label(si: str) -> str:
 def si_label(si: str) -> str:
     """The SI unit as written in reports and JSON ("m^2", "1" for dimensionless)."""
     return "1" if si == "1" else _si_label(si)
+
+
+def signed(value: float, digits: int, sign: bool = True) -> str:
+    """A number for a report with ``digits`` decimals, its sign shown (``sign``) unless it rounds to
+    zero: "+2.86", "-0.40", "0.00", never "-0.00" or "+0.00"."""
+    rounded = round(float(value), digits) + 0.0  # + 0.0: -0.0 becomes 0.0
+    if rounded == 0.0:
+        return f"{0.0:.{digits}f}"
+    return f"{rounded:+.{digits}f}" if sign else f"{rounded:.{digits}f}"

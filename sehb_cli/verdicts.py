@@ -171,6 +171,8 @@ def hold_checks(
     reference: float,
     horizon: str,
     ripple: tuple[float, str, str] | None = None,
+    leakage: float | None = None,
+    mu_required: float | None = None,
 ) -> list[Any]:
     """The checks of a hold over ``horizon`` (words: "hold 0.8 to 26.6 s"): the
     measured force within ``requirements.hold_force_band``, the piston off its end stops, no
@@ -180,7 +182,12 @@ def hold_checks(
     ``[requirements]``. Each check names its horizon in its description. ``ripple`` (limit [-],
     its source, its words) replaces :data:`OSCILLATION_THRESHOLD` for a switching law, whose
     force steps by design within its band (the three-level law's 2 x deadband): hunting is then
-    a peak-to-peak beyond what the law is made to do."""
+    a peak-to-peak beyond what the law is made to do.
+
+    A hint names only what can change the result: ``leakage`` (the valve's, [m^3/(s Pa)]; None:
+    not known) of 0 leaves valve.leakage out of it, and where the least mu of the stop
+    (``metrics["mu_min"]``) is below ``mu_required`` (Eq. 1) the force hint says that the friction
+    is too low for the brake to self-energise, which no gain mends."""
     from sehb_cli.sizing import Check
 
     hunt_limit, hunt_source, hunt_words = (
@@ -191,8 +198,25 @@ def hold_checks(
         check = Check.of(*args, hint=hint)
         return check if not check.passed else dataclasses.replace(check, hint="")
 
+    from sehb_cli.units import signed
+
     rate = metrics["drift_rate"]
-    drift = f"drift {rate * 1e3:+.2f} mm/s" if rate is not None else "no drift measured"
+    drift = f"drift {signed(rate * 1e3, 2)} mm/s" if rate is not None else "no drift measured"
+    leak_free = leakage is not None and leakage <= 0.0
+    # what sets the loop: the gain, or a switching law's own settings (the three-level law has none)
+    loop = "controller.gain lower" if ripple is None else "the switching law's [controller] settings"
+    leak_words = "" if leak_free else ", valve.leakage lower"
+    mu_least = metrics.get("mu_min")
+    force_hint = (
+        "controller.gain lower (sehb check-stability), or a larger "
+        "support_cylinder.chamber_volume where the piston runs out of stroke"
+    )
+    if mu_required is not None and mu_least is not None and mu_least < mu_required:
+        force_hint = (
+            f"the friction (mu {mu_least:.3g} at least) is below the {mu_required:.3g} the brake needs "
+            "to self-energise ([PTMC07] Eq. 1 mu >= i_L A_Sup / (2 A_BA)); no gain holds the force: "
+            "friction.mu_min higher, or calliper ratio, supporting area or actuator bore changed"
+        )
     held = metrics["hold_time"]
     hold_words = (
         "" if held is None else (f", hold time {held:.1f} s" if held < 3600.0 else ", hold time over an hour")
@@ -206,8 +230,7 @@ def hold_checks(
             "1",
             f"Measured force within +-{req.hold_force_band * 100:g} % of its reference, {horizon}",
             "requirements.hold_force_band",
-            hint="controller.gain lower (sehb check-stability), or a larger "
-            "support_cylinder.chamber_volume where the piston runs out of stroke",
+            hint=force_hint,
         ),
         made(
             "hold_end_stop",
@@ -222,8 +245,7 @@ def hold_checks(
                 else ""
             ),
             "verdicts.END_STOP_THRESHOLD",
-            hint="support_cylinder.chamber_volume larger, valve.leakage lower, or controller.gain lower "
-            f"({drift}{hold_words})",
+            hint=f"support_cylinder.chamber_volume larger{leak_words}, or {loop} ({drift}{hold_words})",
         ),
         made(
             "hold_hunting",
@@ -242,9 +264,15 @@ def hold_checks(
             req.min_stroke_reserve,
             "1",
             f"Supporting piston's stroke left at the end, {horizon} "
-            f"({max(metrics['stroke_reserve'], 0.0) * 1e3:.1f} mm left; {drift}{hold_words})",
+            f"({signed(max(metrics['stroke_reserve'], 0.0) * 1e3, 1, sign=False)} mm left; "
+            f"{drift}{hold_words})",
             "requirements.min_stroke_reserve",
-            hint="support_cylinder.chamber_volume larger, or valve.leakage lower (a leak-free valve: "
-            "valve.leakage = 0)",
+            hint=(
+                f"support_cylinder.chamber_volume larger, or {loop} (the valve is leak-free: the "
+                "drift comes from the loop, sehb check-stability)"
+                if leak_free
+                else "support_cylinder.chamber_volume larger, or valve.leakage lower (a leak-free "
+                "valve: valve.leakage = 0)"
+            ),
         ),
     ]

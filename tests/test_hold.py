@@ -166,3 +166,55 @@ def test_a_gain_below_the_step_bound_pumps_the_piston_onto_its_stop(sehb, tmp_pa
     assert {"hold_end_stop", "hold_force"} <= failed
     assert doc["metrics"]["drift_rate"] == pytest.approx(1.1e-3, rel=0.2)
     assert math.isfinite(doc["metrics"]["hold_time"])
+
+
+def _failing_hold(**changes):
+    """The metrics of a hold that fails every hold check (a piston drained onto its stop)."""
+    metrics = {
+        "drift_rate": 2.9e-3,
+        "hold_time": 5.8,
+        "force_deviation_max": 0.9,
+        "peak_support_stop_force": 4000.0,
+        "end_stop_from": 6.6,
+        "hunting_peak_to_peak": 0.6,
+        "hunting_window": 0.5,
+        "stroke_reserve": 0.0,
+        "stroke_reserve_fraction": 0.0,
+        "mu_min": 0.3,
+    }
+    return metrics | changes
+
+
+def _hints(metrics, **kw):
+    req = load_spec().spec.requirements
+    checks = verdicts.hold_checks(req, metrics, 6073.0, "hold 0.8 to 26.6 s", **kw)
+    return {c.name: c for c in checks}
+
+
+def test_a_hint_names_only_what_can_change_the_result():
+    """A leak-free valve: the hint does not ask for less leakage; a leaking one: it does. Below the
+    self-energisation limit (Eq. 1) no gain holds the force, and the hint says so."""
+    leak_free = _hints(_failing_hold(), leakage=0.0, mu_required=0.137)
+    for name in ("stroke_reserve", "hold_end_stop"):
+        assert "valve.leakage" not in leak_free[name].hint
+        assert "controller.gain lower" in leak_free[name].hint
+    leaking = _hints(_failing_hold(), leakage=G_DEFAULT, mu_required=0.137)
+    assert "valve.leakage lower" in leaking["stroke_reserve"].hint
+    assert "valve.leakage lower" in leaking["hold_end_stop"].hint
+    assert "controller.gain lower" in leaking["hold_force"].hint  # mu 0.3 above the limit
+    below = _hints(_failing_hold(mu_min=0.1), leakage=0.0, mu_required=0.137)["hold_force"].hint
+    assert "self-energise" in below and "0.137" in below and "controller.gain lower" not in below
+
+
+def test_a_zero_is_printed_without_a_sign():
+    from sehb_cli.units import signed
+    from sehb_cli.views.compare_valves import _text
+
+    assert signed(-4e-3, 2) == "0.00" and signed(0.004, 2) == "0.00" and signed(-0.0, 1) == "0.0"
+    assert signed(2.864, 2) == "+2.86" and signed(-0.4, 2) == "-0.40" and signed(-0.0, 1, sign=False) == "0.0"
+    checks = _hints(_failing_hold(drift_rate=-3e-9, stroke_reserve=-0.0))
+    assert "drift 0.00 mm/s" in checks["stroke_reserve"].description
+    assert "(0.0 mm left;" in checks["stroke_reserve"].description
+    assert "-0.0" not in checks["stroke_reserve"].description + checks["hold_end_stop"].hint
+    assert _text(-2e-9, "mm") == "0.00 mm" and _text(-2e-9, "mm/s") == "0.000 mm/s"
+    assert _text(2.864e-3, "mm/s") == "+2.864 mm/s"

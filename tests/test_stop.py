@@ -99,10 +99,18 @@ def test_conventional_calliper_holds_the_design_deceleration_at_mu_min(metro):
         assert conv["mean_deceleration"] < expected
 
 
-def test_sehb_distance_holds_over_mu_the_conventional_does_not():
+def test_sehb_distance_holds_over_mu_the_conventional_does_not(monkeypatch):
     spec = load_spec(METRO).spec
-    result = stop.stop(spec, stop.StopOptions(speed=SPEED), jobs=2)
+    runs = []
+    original = stop.run
+    monkeypatch.setattr(stop, "run", lambda s, *a: runs.append(s.params.mu) or original(s, *a))
+    result = stop.stop(spec, stop.StopOptions(speed=SPEED), jobs=1)
     assert [c.mu for c in result.cases] == [0.3, 0.375, 0.45]
+    # the verdict over the friction range reuses the comparison's stops: none simulated twice
+    assert sorted(runs) == [0.3, 0.375, 0.45]
+    assert [c.mu for c in result.friction_range] == [0.3, 0.45]
+    (at_max,) = [c for c in result.friction_range if c.mu == 0.45]
+    assert at_max.metrics["stopping_distance"] == result.cases[2].sehb["stopping_distance"]
     assert result.spread("sehb") < 0.01
     assert result.spread("conventional") > 0.3
     conv = [c.conventional["stopping_distance"] for c in result.cases]
@@ -137,7 +145,9 @@ def test_bad_options_are_refused(options, message):
 
 def test_cli_stop_files_and_errors(sehb, tmp_path):
     csv, png = tmp_path / "stop.csv", tmp_path / "stop.png"
-    run = sehb("stop", METRO, "--speed", "40 km/h", "--no-compare", "--json", "--csv", csv, "--plot", png)
+    # at mu_min: the stop at mu_max fails its pressure peak (test_stop_verdict_is_the_worse_of_...)
+    args = ("--speed", "40 km/h", "--mu", "0.3", "--no-compare", "--json", "--csv", csv, "--plot", png)
+    run = sehb("stop", METRO, *args)
     assert run.code == ExitCode.OK, run.err
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     doc = json.loads(run.out)
@@ -209,3 +219,90 @@ def test_csv_of_a_stop_names_the_unit_of_every_column(sehb, tmp_path):
     cells = [h for h in header if h.startswith("disc_temperature_")]
     assert cells and all(h.endswith("[K]") for h in cells)
     assert "speed [m/s]" in header and "t [s]" in header and "support_force [N]" in header
+
+
+def test_stop_verdict_is_the_worse_of_the_friction_range_ends(sehb):
+    """The metro car's stop passes at mu_min and fails at mu_max (the build-up's pressure peak when
+    the HP accumulator goes on block): the verdict fails and names mu 0.45; its metrics stay
+    mu_min's; pinned to one --mu, only that mu is checked."""
+    run = sehb("stop", METRO, "--no-compare", "--json")
+    assert run.code == ExitCode.CHECK_FAILED, run.err
+    doc = json.loads(run.out)
+    checks = {c["name"]: c for c in doc["checks"]}
+    cases = {c["case"]: c for c in doc["friction_range"]["cases"]}
+    assert list(cases) == ["mu 0.3", "mu 0.45"] and cases["mu 0.3"]["passed"]
+    assert not cases["mu 0.45"]["passed"] and not doc["passed"]
+    peak = checks["peak_pressure"]
+    assert not peak["passed"] and peak["case"] == "mu 0.45" and "at mu 0.45" in peak["description"]
+    assert peak["value"] == cases["mu 0.45"]["metrics"]["peak_support_pressure"] > 1e7  # 117.8 bar
+    assert doc["metrics"] == cases["mu 0.3"]["metrics"]  # the existing keys: the mu_min stop's
+    assert doc["metrics"]["peak_support_pressure"] < 1e7  # 97.8 bar
+    assert checks["stopping_distance"]["case"] == "mu 0.3"  # less self-energisation, longer stop
+    text = sehb("stop", METRO, "--no-compare")
+    assert text.code == ExitCode.CHECK_FAILED
+    flat = " ".join(text.out.split())
+    assert "(checked at mu 0.3, mu 0.45)" in flat and "mu 0.45: 1 of 8 fail (peak_pressure)" in flat
+    pinned = sehb("stop", METRO, "--mu", "0.3", "--no-compare", "--json")
+    assert pinned.code == ExitCode.OK, pinned.err
+    doc = json.loads(pinned.out)
+    assert doc["friction_range"]["cases"] == [] and all(c["case"] == "" for c in doc["checks"])
+
+
+def test_state_dependent_verdict_takes_the_model_and_both_ends():
+    """With the state-dependent model the main stop is the model's, beside constant mu_min and mu_max."""
+    spec = load_spec().spec
+    assert stop.range_cases(spec, stop.StopOptions()) == [
+        ("state-dependent", None),
+        ("mu 0.3", 0.3),
+        ("mu 0.45", 0.45),
+    ]
+    assert stop.range_cases(spec, stop.StopOptions(friction="state-dependent")) == []
+    assert stop.range_cases(spec, stop.StopOptions(mu=0.4, friction="constant")) == []
+
+
+def test_worst_checks_take_the_least_margin_and_name_its_case():
+    from sehb_cli.sizing import Check
+
+    low = stop.RangeCase("mu 0.3", 0.3, {}, [Check.of("a", 1.0, "<=", 2.0, "m", "A", "s")])
+    high = stop.RangeCase("mu 0.45", 0.45, {}, [Check.of("a", 3.0, "<=", 2.0, "m", "A", "s")])
+    (worst,) = stop.worst_checks([low, high])
+    assert worst.case == "mu 0.45" and not worst.passed and worst.value == 3.0
+    (worst,) = stop.worst_checks([high, low])  # the order does not decide
+    assert worst.case == "mu 0.45"
+    (tie,) = stop.worst_checks([low, dataclasses.replace(low, label="mu 0.45")])
+    assert tie.case == "mu 0.3"  # a tie: the main stop's
+
+
+def test_a_mean_deceleration_without_a_value_says_why():
+    from sehb_cli.views.stop import _shown
+
+    stopped = {"stopped": True, "mean_deceleration": None, "build_up_time_t_b": None}
+    assert _shown(stopped)["mean_deceleration"] == "n/a: no 90 % force"  # a wet disc: it stops
+    assert _shown({**stopped, "stopped": False})["mean_deceleration"] == "n/a: no stop"
+    assert _shown({**stopped, "build_up_time_t_b": 0.2})["mean_deceleration"] == "n/a: stop before 90 %"
+    assert _shown({**stopped, "mean_deceleration": 1.2})["mean_deceleration"] == 1.2
+
+
+def test_the_header_names_the_control_law_a_switching_valve_uses():
+    from sehb_cli.views.stop import control_words
+
+    spec = load_spec().spec
+    assert control_words(spec, 0.9e-3) == "gain 0.0009 1/N"
+    switching = spec.model_copy(update={"valve": spec.valve.model_copy(update={"kind": "2/2 switching"})})
+    words = control_words(switching, 0.9e-3)
+    assert "three-level" in words and "deadband 3 %" in words and "gain" not in words
+    pwm = switching.model_copy(
+        update={"controller": spec.controller.model_copy(update={"switching_law": "pwm"})}
+    )
+    assert "PWM switching law at 50 Hz" in control_words(pwm, 0.9e-3) and "0.0009" in control_words(
+        pwm, 0.9e-3
+    )
+
+
+def test_below_the_self_energisation_limit_the_hint_says_so(sehb):
+    run = sehb("stop", "--mu", "0.1", "--no-compare")
+    assert run.code == ExitCode.CHECK_FAILED, run.err
+    flat = " ".join(run.out.split())
+    hint = flat.split("to pass hold_force:")[1].split("to pass")[0]
+    assert "below the 0.137 the brake needs to self-energise" in hint
+    assert "controller.gain lower" not in hint

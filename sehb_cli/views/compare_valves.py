@@ -6,6 +6,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from sehb_cli.units import signed
 from sehb_cli.views.common import checks_table, metric_text, notes
 
 STEP_ROWS = (
@@ -41,9 +42,9 @@ def _text(value, unit: str) -> str:
     if unit == "m":
         return f"{value:,.1f} m"
     if unit == "mm":
-        return f"{value * 1e3:+.2f} mm"
+        return f"{signed(value * 1e3, 2)} mm"  # a zero unsigned: no "-0.00 mm"
     if unit == "mm/s":
-        return f"{value * 1e3:+.3f} mm/s"
+        return f"{signed(value * 1e3, 3)} mm/s"
     if unit == "s" and value >= 1:
         return f"{value:,.2f} s"
     number, shown = metric_text(value, unit)

@@ -38,6 +38,8 @@ STOP_ROWS = (
 
 
 def _stop_metric(value, unit: str) -> tuple[str, str]:
+    if isinstance(value, str):  # why a metric has no value (:func:`_shown`)
+        return value, ""
     if value is None:
         return "never", ""
     if unit == "m":
@@ -92,18 +94,72 @@ def stop_plot(t, speed, deceleration, design: float, width: int = 64, height: in
     return text
 
 
+def _shown(m: dict) -> dict:
+    """The stop's metrics as the table shows them: a mean deceleration that has no value says why
+    (the 90 % force it is measured from never reached, or no stop)."""
+    shown = dict(m)
+    if m.get("mean_deceleration") is None:
+        if not m.get("stopped"):
+            shown["mean_deceleration"] = "n/a: no stop"
+        elif m.get("build_up_time_t_b") is None:
+            shown["mean_deceleration"] = "n/a: no 90 % force"
+        else:
+            shown["mean_deceleration"] = "n/a: stop before 90 %"
+    return shown
+
+
+def control_words(spec, gain: float) -> str:
+    """The control law of the header: the gain of the proportional valve's controller (and of a
+    PWM law's duty), or a three-level law's band, which uses no gain."""
+    if spec.valve.kind != "2/2 switching":
+        return f"gain {gain:g} 1/N"
+    c = spec.controller
+    if c.switching_law == "pwm":
+        return f"PWM switching law at {c.pwm_frequency:g} Hz, duty from gain {gain:g} 1/N"
+    return (
+        f"three-level switching law (deadband {c.deadband * 100:g} %, hysteresis "
+        f"{c.hysteresis * 100:g} %, fast release beyond {c.fast_error * 100:g} %)"
+    )
+
+
+def friction_words(result) -> str:
+    """The friction of the main stop, and the cases the checks are taken over where there are more."""
+    s = result.setup
+    friction = f"constant mu = {s.params.mu:g}" if s.params.mu is not None else "state-dependent mu"
+    if result.friction_range:
+        friction += f" (checked at {', '.join(c.label for c in result.friction_range)})"
+    return friction
+
+
+def range_line(result) -> Text | None:
+    """One line per verdict: each friction case's checks, and that each check is the worst of them."""
+    if not result.friction_range:
+        return None
+    parts = []
+    for case in result.friction_range:
+        failed = [c.name for c in case.checks if not c.passed]
+        parts.append(
+            f"{case.label}: {len(failed)} of {len(case.checks)} fail ({', '.join(failed)})"
+            if failed
+            else f"{case.label}: all {len(case.checks)} pass"
+        )
+    return Text(
+        "checks over the friction range, each at its worst case (named after ';'): " + "; ".join(parts),
+        style="dim",
+    )
+
+
 def render_stop(console: Console, result, source: str) -> None:
     """The report of ``sehb stop``: the stop, a plot, the comparison over mu, checks, verdict."""
     s, m, stats = result.setup, result.metrics, result.run.integrator
-    friction = f"constant mu = {s.params.mu:g}" if s.params.mu is not None else "state-dependent mu"
     console.print(Text.assemble(("SEHB stop", "bold"), f"  {source}"))
     console.print(
         f"from {s.speed * 3.6:.0f} km/h on a {s.vehicle.slope * 100:g} % down-gradient, command delay "
         f"{s.delay:g} s, reference {s.reference:,.0f} N supporting force (design deceleration "
-        f"{s.deceleration:.3f} m/s^2, new wheel), {friction}, gain {s.params.gain:g} 1/N, "
-        f"{result.options.direction} travel"
+        f"{s.deceleration:.3f} m/s^2, new wheel), {friction_words(result)}, "
+        f"{control_words(s.spec, s.params.gain)}, {result.options.direction} travel"
     )
-    console.print(metrics_table("Stop", STOP_ROWS, m, _stop_metric))
+    console.print(metrics_table("Stop", STOP_ROWS, _shown(m), _stop_metric))
     if m.get("switchings"):  # four seat valves: their switchings in this stop
         per_valve = ", ".join(f"{name} {n:,}" for name, n in m["switchings"].items())
         console.print(f"switchings of the seat valves in the stop: {per_valve}")
@@ -137,4 +193,7 @@ def render_stop(console: Console, result, source: str) -> None:
             Text("stop: stopping distance [m]; decel.: mean [m/s^2]; spread: (max - min) / min"),
             style="dim",
         )
+    line = range_line(result)
+    if line is not None:
+        console.print(line)
     report_end(console, result.checks, result.notices, integrator_line(stats, ".1f", " (main stop)"))
