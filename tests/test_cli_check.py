@@ -111,7 +111,9 @@ def test_known_failures_stay_true(sehb, tmp_path):
     assert "give the reason" in out
     assert "0 of 3 designs pass, 1 fail, 2 invalid" in out
     suite = ET.parse(junit).getroot().find("testsuite")
-    # the stale known failure, and the metro car's pressure peak at mu_max, which this copy no
+    # the stale known failure, and the metro car's pressure peak at mu_max in the step and in the
+    # stop (the stop's verdict over the friction range: its case mu 0.45), which this copy no
     # longer declares
-    assert int(suite.get("failures")) == 2 and int(suite.get("errors")) == 2
+    assert int(suite.get("failures")) == 3 and int(suite.get("errors")) == 2
     assert "stale.toml: step response: step_6872N_mu_max.peak_pressure" in out
+    assert "stale.toml: stop: stop.peak_pressure" in out and "at mu 0.45" in out
