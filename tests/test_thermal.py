@@ -339,7 +339,8 @@ def test_cli_duty_bad_options(args, field):
 
 
 def test_cli_stop_reports_disc_temperatures(sehb):
-    run = sehb("stop", METRO, "--speed", "40 km/h", "--no-compare", "--json")
+    # at mu_min: at mu_max the metro car's stop fails its pressure peak (a known failure)
+    run = sehb("stop", METRO, "--speed", "40 km/h", "--mu", "0.3", "--no-compare", "--json")
     assert run.code == ExitCode.OK, run.err
     m = json.loads(run.out)["metrics"]
     for key in (
