@@ -673,6 +673,8 @@ def duty_checks(ds: DutySetup, stops: dict[str, list[dict[str, Any]]], peak: flo
             metrics,
             ds.friction_target / ds.spec.calliper.ratio,
             f"the duty's {len(held)} stops (worst: stop {k})",
+            leakage=0.0 if ds.spec.valve.kind == "2/2 switching" else float(ds.spec.valve.leakage),
+            mu_required=ds.mu_required,
         )
     if rows:
         mu_min = min(r["mu_min"] for r in rows)
