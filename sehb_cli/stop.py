@@ -871,7 +871,9 @@ def stop(spec: Spec | Design, options: StopOptions, jobs: int = 1) -> StopResult
     extra = [(label, mu) for label, mu in verdict_cases if not is_main(mu) and mu not in compared]
     results: dict[str, FrictionCase] = {}
     extra_metrics: dict[str, dict[str, Any]] = {}
-    if jobs > 1 and (others or extra):
+    # a process pool costs about a second to start, more than the verdict's own stops take (0.4 to
+    # 1.5 s each, measured): the pool only for the comparison, and those stops with it
+    if jobs > 1 and others:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=min(jobs - 1, len(others) + len(extra))) as pool:

@@ -111,6 +111,9 @@ def test_sehb_distance_holds_over_mu_the_conventional_does_not(monkeypatch):
     assert [c.mu for c in result.friction_range] == [0.3, 0.45]
     (at_max,) = [c for c in result.friction_range if c.mu == 0.45]
     assert at_max.metrics["stopping_distance"] == result.cases[2].sehb["stopping_distance"]
+    monkeypatch.undo()
+    pooled = stop.stop(spec, stop.StopOptions(speed=SPEED), jobs=2)  # the cases in processes
+    assert [c.to_dict() for c in pooled.friction_range] == [c.to_dict() for c in result.friction_range]
     assert result.spread("sehb") < 0.01
     assert result.spread("conventional") > 0.3
     conv = [c.conventional["stopping_distance"] for c in result.cases]
