@@ -57,7 +57,8 @@ def stop(
     Reports the stopping distance against the requirement, the equivalent response time (t_a + t_b/2)
     against the one the sizing assumed, deceleration, friction coefficient, pad pressure, energy and
     power per disc, the disc temperatures, and the same stop with a conventional calliper over the
-    friction range.
+    friction range. The checks hold over the spec's friction range: at mu_min and mu_max (and the
+    state-dependent model's stop), each at its worst case, unless --mu or --friction pins one.
     Exit 0 when the stop meets the requirements, 1 when not, 2 on bad input, 3 when the integration fails.
     """
     from sehb_cli import io
