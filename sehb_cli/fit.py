@@ -91,6 +91,19 @@ PROFILE_RESTARTS = 2
 PROFILE_MULTIPLES = (1.0, 1.5, 2.0, 3.0)
 """Moves along a direction, as multiples of the base move (the Jacobian's 95 % half-width), at
 which the cost is profiled, both ways."""
+VALUE_PROFILE_MULTIPLES = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)
+"""Moves along one value at which its profile is taken, as multiples of its 95 % half-width from
+the Jacobian, both ways (:func:`_value_profiles`)."""
+VALUE_PROFILE_REACH = 0.15
+"""Least reach of a value's profile (log units, 16 % of a spec value): the march goes on by
+factors of 1.5 to it, to find another valley along the value."""
+VALUE_PROFILE_SPREAD = 1.5
+"""A value's profile reaches at least this many times as far as the starts' ends lie from the
+best (starts that end far apart say the valley is rugged: another basin may lie beyond them)."""
+VALUE_PROFILE_FARTHEST = 1.0
+"""The farthest a value's profile reaches, log units (a factor e)."""
+VALLEY_FITS = 2
+"""How many dips of the values' profiles beyond their edges (another valley) are fitted from."""
 PROFILE_LIMIT = 0.5
 """Largest move along a direction at which the cost is profiled (log units, a factor 1.65 of a
 spec value; milliseconds of a time)."""
@@ -121,6 +134,9 @@ STEP_SEARCH = 0.03
 ONSET_LEVEL = (6.0, 0.05)
 """A signal's onset: where it first leaves its starting level by more than the larger of this
 many noise and this fraction of its range, for three samples running."""
+ONSET_START = 5e-3
+"""The start of a record over which its starting level is taken, [s] (a few samples at 1 kHz, the
+first sample at 200 Hz: the brake moves within some ten milliseconds of the step)."""
 SENSOR_BOUNDS = (0.0, 0.05)
 """Bounds of a fitted sensor delay or lag, [s]."""
 SCREEN_PER_PARAMETER = 8
@@ -214,11 +230,15 @@ class Series:
 
 @dataclass(frozen=True)
 class Sensor:
-    """What a signal's sensor adds to the brake's response: a pure delay, a first-order lag."""
+    """What a signal's sensor adds to the brake's response: a pure delay, a first-order lag,
+    each fitted (``delay``, ``lag``) or declared, known (``known_delay``, ``known_lag``, [s]: a
+    logger's anti-alias filter as its data sheet gives it)."""
 
     signal: str
     delay: bool = False
     lag: bool = False
+    known_delay: float | None = None
+    known_lag: float | None = None
 
 
 @dataclass(frozen=True)
@@ -287,6 +307,7 @@ class ParameterResult:
     interval: str = CONFIDENCE
     ci_at_bound: bool = False
     kind: str = "spec"
+    ci_method: str = "linearisation"
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -300,6 +321,9 @@ class ParameterResult:
             "interval": self.interval,
             "ci_at_bound": self.ci_at_bound,
             "kind": self.kind,
+            "ci_method": self.ci_method,
+            "ci95_below": self.value - self.ci95[0],
+            "ci95_above": self.ci95[1] - self.value,
         }
 
 
@@ -545,9 +569,10 @@ def noise_level(s: Series, before: float | None) -> tuple[float, str]:
 
 
 def onset(t: np.ndarray, x: np.ndarray, noise: float, span: float) -> float | None:
-    """Where ``x`` first leaves its starting level (the median of its first samples) by more than
+    """Where ``x`` first leaves its starting level (the median of its samples over the first
+    :data:`ONSET_START`, 1 to 20 of them) by more than
     :data:`ONSET_LEVEL`, for three samples running; None when it never does."""
-    k = int(np.clip(len(x) // 100, 3, 20))
+    k = int(np.clip(np.searchsorted(t, t[0] + ONSET_START), 1, 20))
     level = max(ONSET_LEVEL[0] * noise, ONSET_LEVEL[1] * span)
     out = np.abs(x - np.median(x[:k])) > level
     run = out[:-2] & out[1:-1] & out[2:]
@@ -566,7 +591,9 @@ class Problem:
     def measurement(self, x: np.ndarray) -> tuple[float, dict[str, float], dict[str, float]]:
         """(step time on the data's clock, delay per signal, lag per signal), SI, from the
         structural part ``x`` of the parameter vector (in ms)."""
-        t0, delay, lag = 0.0, {}, {}
+        t0 = 0.0
+        delay = {s.signal: s.known_delay for s in self.data.sensors if s.known_delay is not None}
+        lag = {s.signal: s.known_lag for s in self.data.sensors if s.known_lag is not None}
         for s, value in zip(self.structurals, x, strict=True):
             v = float(value) * TIME_UNIT
             if s.kind == "step_at":
@@ -656,7 +683,8 @@ def _names(parameters: Sequence[Parameter]) -> list[str]:
 
 def _first_step_time(spec: Spec, parameters: Sequence[Parameter], data: FitData, rtol: float) -> float:
     """The step time on the data's clock, estimated: the data's onset less the model's (at the
-    start values) on the same signals, the median over signals. Refused when no signal shows a
+    start values, sampled as the data are) on the same signals, the median over signals or one
+    signal's, whichever leaves the least smoothed residual. Refused when no signal shows a
     step."""
     from sehb_cli.limits import T_END_MAX
 
@@ -682,10 +710,25 @@ def _first_step_time(spec: Spec, parameters: Sequence[Parameter], data: FitData,
         raise IntegrationError("fit: the model could not be integrated at the start values")
     shifts = []
     for signal, (when, noise, scale) in onsets.items():
-        model = onset(outcome.t, outcome.signals[signal], noise, scale)
+        # the model's onset on the data's own sampling: "three samples running" spans as long
+        dt = float(np.median(np.diff(next(s.t for s in data.series if s.signal == signal))))
+        t = np.arange(0.0, outcome.t[-1], max(dt, float(outcome.t[1] - outcome.t[0])))
+        model = onset(t, np.interp(t, outcome.t, outcome.signals[signal]), noise, scale)
         if model is not None:
             shifts.append(when - model)
-    return float(np.median(shifts)) if shifts else first
+    if not shifts:
+        return first
+    # each signal's shift, and their median: the one whose smoothed residual is least (a signal
+    # whose onset the fitted values move, or whose first samples hide a small first transient,
+    # would shift the step by tens of milliseconds)
+    candidates = sorted({float(np.median(shifts)), *shifts})
+    step_at = [Structural("step_at", "step_at", "", 0.0, -math.inf, math.inf)]
+    problem = Problem(data, step_at, {s.signal: noise_level(s, None)[0] for s in data.series})
+    costs = [
+        float(np.sum(problem.residuals(outcome, np.array([c / TIME_UNIT]), SMOOTHING_WINDOWS[0]) ** 2))
+        for c in candidates
+    ]
+    return candidates[int(np.argmin(costs))]
 
 
 def _structurals(data: FitData, t0: float | None) -> list[Structural]:
@@ -897,21 +940,48 @@ def fit(
         interval = CONFIDENCE if n_series and len(res) > n else SENSITIVITY
         s2 = float(res @ res) / (len(res) - n) if interval == CONFIDENCE else 1.0
         lowest.clear()
-        results, corr, notices, combos = _identified(
-            parameters, structurals, theta, objective.jac(theta), null, s2, dof, interval, (lo, hi), cost,
+        jacobian = objective.jac(theta)
+        results, corr, notices, combos, sigma = _identified(
+            parameters, structurals, theta, jacobian, null, s2, dof, interval, (lo, hi), cost,
             profile,
         )  # fmt: skip
+        quantile = _quantile(interval, dof)
+        profiled = [i for i in range(n_p) if results[i].identifiable and sigma[i] > 0]
+        spread = np.max([np.abs(x - theta) for x, _ in solutions], axis=0)
+        reach = np.clip(VALUE_PROFILE_SPREAD * spread, VALUE_PROFILE_REACH, VALUE_PROFILE_FARTHEST)
+        profiles = _value_profiles(objective, theta, cost, jacobian, sigma, quantile, s2, profiled, reach)
+        for pr in profiles:
+            for sign, rises in pr.rises.items():
+                lowest.extend((cost + r, p) for r, p in zip(rises, pr.points[sign], strict=True))
         below = min(lowest, key=lambda item: item[0]) if lowest else None
-        if polish == PROFILE_RESTARTS or below is None or below[0] > cost - 0.5 * s2:
+        if polish < PROFILE_RESTARTS and below is not None and below[0] <= cost - 0.5 * s2:
+            # the profile found a lower cost than the starts did: the local fit goes on from there
+            if progress:
+                progress(f"the profile found a lower cost ({below[0]:.4g}); fitting on from there")
+            sol = objective.local(below[1])
+            runs.append(_run_record(below[1], sol, all_names, n_p, "profile"))
+            solutions.append((sol.x, objective.fun(sol.x)))
+            if sol.cost < best.cost:
+                best = sol
+            continue
+        # another valley along a value: the lowest dips of its profile beyond its edge are fitted
+        # from (the profile's point is one Gauss-Newton step from the valley's floor): a lower
+        # minimum there is fitted on, one of a cost equal within the noise is listed (_minima)
+        level = 0.5 * quantile**2 * s2
+        found = [(rise, point) for pr in profiles for rise, point, _ in pr.dips(level)]
+        dips = [found[k] for k in np.argsort([rise for rise, _ in found], kind="stable")[:VALLEY_FITS]]
+        lower = False
+        for _, point in dips:
+            if progress:
+                progress("fitting from a second valley of the profile")
+            sol = objective.local(point)
+            runs.append(_run_record(point, sol, all_names, n_p, "profile"))
+            solutions.append((sol.x, objective.fun(sol.x)))
+            if sol.cost < best.cost - 0.5 * s2:
+                best, lower = sol, True
+        if not lower or polish == PROFILE_RESTARTS:
             break
-        # the profile found a lower cost than the starts did: the local fit goes on from there
-        if progress:
-            progress(f"the profile found a lower cost ({below[0]:.4g}); fitting on from there")
-        sol = objective.local(below[1])
-        runs.append(_run_record(below[1], sol, all_names, n_p, "profile"))
-        solutions.append((sol.x, objective.fun(sol.x)))
-        if sol.cost < best.cost:
-            best = sol
+    results = _with_profiles(results, profiles, theta, sigma, quantile)
     results, more = _minima(results, runs, solutions, theta, cost, s2)
     outcome = objective.outcome_of(theta[None, :])[0]
     tests, simulated = _tested(problem, outcome, theta[n_p:], levels)
@@ -1081,6 +1151,189 @@ def _profiled(
     return out
 
 
+@dataclass
+class ValueProfile:
+    """The profile of the cost along one value, the others re-optimised (a Gauss-Newton step from
+    the valley's extrapolation at each point): the moves from the optimum (log of a spec value)
+    each way, the cost's rise over the optimum at each, the points, and the widths at which the
+    rise reaches the likelihood-ratio level each way (inf: not reached and the cost does not
+    rise; the edge read by the secant where the moves end short of it)."""
+
+    index: int
+    moves: dict[float, list[float]]
+    rises: dict[float, list[float]]
+    points: dict[float, list[np.ndarray]]
+    residuals: dict[float, list[np.ndarray]]
+    width: dict[float, float]
+
+    def dips(self, level: float) -> list[tuple[float, np.ndarray, np.ndarray]]:
+        """Local minima of the profile beyond where it has risen above ``level`` (another valley
+        along the value): (rise, point, residuals)."""
+        out = []
+        for sign, rises in self.rises.items():
+            above = False
+            for k, r in enumerate(rises):
+                above = above or r >= level
+                if above and k > 0 and r < rises[k - 1] and (k + 1 == len(rises) or r <= rises[k + 1]):
+                    out.append((r, self.points[sign][k], self.residuals[sign][k]))
+        return out
+
+
+def _value_profiles(
+    objective: Objective,
+    theta: np.ndarray,
+    cost: float,
+    jacobian: np.ndarray,
+    sigma: np.ndarray,
+    quantile: float,
+    s2: float,
+    indices: Sequence[int],
+    reach: np.ndarray,
+) -> list[ValueProfile]:
+    """The profile likelihood of each value in ``indices`` (spec values, in log), both ways, out
+    to :data:`VALUE_PROFILE_MULTIPLES` of its half-width and at least ``reach`` (log units):
+    the cost minimised over the other values at each fixed value (Bates and Watts 1988, Sec. 6.1;
+    Venzon and Moolgavkar, *Appl. Statist.* 37, 1988: the profile's edge, not the linearisation's,
+    makes the interval, and on each side separately). The march is sequential outwards, every
+    value's both sides as one batch per move: each point starts where the valley so far leads
+    (the optimum's Jacobian gives its first direction), then one Gauss-Newton step of the other
+    values with a forward-difference Jacobian there, kept where it lowers the cost."""
+    lo, hi = objective.lo, objective.hi
+    n = len(theta)
+    level = 0.5 * quantile**2 * s2
+    sides = []
+    for i in indices:
+        half = max(quantile * float(sigma[i]), PROFILE_MIN / 2) if sigma[i] > 0 else PROFILE_LIMIT
+        moves = [half * m for m in VALUE_PROFILE_MULTIPLES]
+        while moves[-1] < reach[i]:
+            moves.append(moves[-1] * 1.5)
+        others = [j for j in range(n) if j != i]
+        slope, *_ = np.linalg.lstsq(jacobian[:, others], -jacobian[:, i], rcond=None)
+        tangent = np.zeros(n)
+        tangent[i], tangent[others] = 1.0, slope
+        for sign in (1.0, -1.0):
+            sides.append({"i": i, "sign": sign, "moves": moves, "others": others, "tangent": sign * tangent,
+                          "last": theta.copy(), "last_move": 0.0, "out": ([], [], [], [])})  # fmt: skip
+    steps = max((len(s["moves"]) for s in sides), default=0)
+    h = np.concatenate([np.full(objective.n_p, DIFF_STEP), np.full(n - objective.n_p, TIME_STEP)])
+    for k in range(steps):
+        active = []
+        for s in sides:
+            if k >= len(s["moves"]) or s.get("done"):
+                continue
+            i, move = s["i"], s["moves"][k]
+            target = theta[i] + s["sign"] * move
+            if not lo[i] <= target <= hi[i]:
+                target = float(np.clip(target, lo[i], hi[i]))
+                s["done"] = True
+                if abs(target - s["last"][i]) < 1e-9:
+                    continue
+            p = np.clip(s["last"] + (abs(target - theta[i]) - s["last_move"]) * s["tangent"], lo, hi)
+            p[i] = target
+            active.append((s, p))
+        if not active:
+            break
+        base = objective.residuals_at(np.array([p for _, p in active]), 0.0)
+        probes = []
+        for s, p in active:
+            for j in s["others"]:
+                q = p.copy()
+                q[j] = p[j] + h[j] if p[j] + h[j] <= hi[j] else p[j] - h[j]
+                probes.append(q)
+        found = objective.residuals_at(np.array(probes), 0.0) if probes else []
+        stepped, at = [], 0
+        for (s, p), r in zip(active, base, strict=True):
+            cols = []
+            for j in s["others"]:
+                cols.append((found[at] - r) / (probes[at][j] - p[j]))
+                at += 1
+            q = p.copy()
+            if cols:
+                step, *_ = np.linalg.lstsq(np.stack(cols, axis=1), -r, rcond=None)
+                q[s["others"]] = np.clip(p[s["others"]] + step, lo[s["others"]], hi[s["others"]])
+            stepped.append(q)
+        improved = objective.residuals_at(np.array(stepped), 0.0)
+        for (s, p), r, q, rq in zip(active, base, stepped, improved, strict=True):
+            point, res = (q, rq) if rq @ rq < r @ r else (p, r)
+            move = abs(float(point[s["i"]] - theta[s["i"]]))
+            if s["last_move"] > 0:
+                s["tangent"] = (point - s["last"]) / max(move - s["last_move"], 1e-12)
+            s["last"], s["last_move"] = point, move
+            moves_k, rises_k, points_k, res_k = s["out"]
+            moves_k.append(move)
+            rises_k.append(0.5 * float(res @ res) - cost)
+            points_k.append(point)
+            res_k.append(res)
+    profiles = []
+    for i in indices:
+        mine = [s for s in sides if s["i"] == i]
+        width = {}
+        for s in mine:
+            width[s["sign"]] = _edge(s["out"][0], s["out"][1], level)
+        profiles.append(
+            ValueProfile(
+                i,
+                {s["sign"]: s["out"][0] for s in mine},
+                {s["sign"]: s["out"][1] for s in mine},
+                {s["sign"]: s["out"][2] for s in mine},
+                {s["sign"]: s["out"][3] for s in mine},
+                width,
+            )
+        )
+    return profiles
+
+
+def _with_profiles(
+    results: list[ParameterResult],
+    profiles: list[ValueProfile],
+    theta: np.ndarray,
+    sigma: np.ndarray,
+    quantile: float,
+) -> list[ParameterResult]:
+    """Each profiled value's interval, side by side: the wider of the linearisation's (as the
+    principal directions' profile widened it, ``quantile`` ``sigma`` in the log) and the value's
+    own profile on each side, so that a skewed interval is reported as skewed (``ci_method``
+    "profile" where a side is the profile's), cut at the bounds."""
+    out = list(results)
+    for pr in profiles:
+        r = results[pr.index]
+        if not r.identifiable or r.kind != "spec":
+            continue
+        centre = theta[pr.index]
+        half = quantile * float(sigma[pr.index])
+        down = max(half, pr.width.get(-1.0, 0.0))
+        up = max(half, pr.width.get(1.0, 0.0))
+        if down <= half and up <= half:
+            continue
+        raw = (math.exp(centre - down), math.exp(centre + up))
+        ci = (max(raw[0], r.lower), min(raw[1], r.upper))
+        spans = raw[0] <= r.lower and raw[1] >= r.upper
+        out[pr.index] = dataclasses.replace(
+            r,
+            ci95=ci,
+            ci_at_bound=r.ci_at_bound or ci != raw,
+            ci_method="profile",
+            identifiable=not spans,
+            reason="its 95 % interval is wider than the bounds" if spans else "",
+        )
+    return out
+
+
+def _edge(moves: list[float], rises: list[float], level: float) -> float:
+    """The move at which a profile's rise first reaches ``level``, sqrt(rise) interpolated (exact
+    for a quadratic); past the last move, by the secant's curvature there; inf where it does not
+    rise."""
+    before = (0.0, 0.0)
+    for mv, r in zip(moves, rises, strict=True):
+        if r >= level:
+            a, b = math.sqrt(max(before[1], 0.0)), math.sqrt(r)
+            return before[0] + (mv - before[0]) * (math.sqrt(level) - a) / (b - a) if b > a else mv
+        before = (mv, r)
+    if moves and rises[-1] > 0:
+        return math.sqrt(level) * moves[-1] / math.sqrt(rises[-1])
+    return math.inf
+
+
 def structural_null(mapping: np.ndarray) -> np.ndarray:
     """The directions of the log-parameters along which the model's own parameter vector does not
     change (rows; ``mapping`` its derivative, entries by parameters): values that enter the model
@@ -1224,6 +1477,16 @@ def _results(
     return results
 
 
+def _quantile(interval: str, dof: int) -> float:
+    """The 97.5 % point that makes a 95 % interval: Student's t of the residual degrees of freedom
+    for a confidence interval, the normal's for a sensitivity."""
+    from scipy import stats
+
+    if interval == CONFIDENCE and dof > 0:
+        return float(stats.t.ppf(0.975, dof))
+    return float(stats.norm.ppf(0.975))
+
+
 def _identified(
     parameters: Sequence[Parameter],
     structurals: Sequence[Structural],
@@ -1236,19 +1499,17 @@ def _identified(
     bounds: tuple[np.ndarray, np.ndarray],
     cost: float,
     profile_residuals: Callable[[np.ndarray], list[np.ndarray]],
-) -> tuple[list[ParameterResult], np.ndarray, list[str], list[dict[str, Any]]]:
+) -> tuple[list[ParameterResult], np.ndarray, list[str], list[dict[str, Any]], np.ndarray]:
     """Each fitted value with its interval (from s^2 (J^T J)^-1 at the optimum, the doubtful
     directions' curvature from the profile) and whether the data determine it: not where a
     direction of J without gain involves it, where its interval is wider than its bounds, or where
-    it sits at a bound. Returns the results, the correlation matrix, the notices and the
-    combinations of two values the data determine where each alone is not."""
-    from scipy import stats
+    it sits at a bound. Returns the results, the correlation matrix, the notices, the
+    combinations of two values the data determine where each alone is not, and each value's
+    standard deviation (log of a spec value, ms of a time; 0 where not finite)."""
 
     lo, hi = bounds
     n_p, n = len(parameters), len(theta)
-    quantile = (
-        float(stats.t.ppf(0.975, dof)) if interval == CONFIDENCE and dof > 0 else float(stats.norm.ppf(0.975))
-    )
+    quantile = _quantile(interval, dof)
     null = np.zeros((0, n)) if null_space is None else null_space
     cov, finite, vt, sv_eff, seen = _covariance(
         theta, jacobian, null, s2, quantile, bounds, cost, profile_residuals
@@ -1300,7 +1561,7 @@ def _identified(
                 combos.append(combo)
                 names = " and ".join(combo["parameters"])
                 notices.append(f"{names} enter as one combination: the data determine {combo['name']}")
-    return results, corr, notices, combos
+    return results, corr, notices, combos, np.where(finite, sigma, 0.0)
 
 
 def _minima(

@@ -455,20 +455,41 @@ another clock (--step-at auto finds the step on it)."""
 
 
 def parse_sensor(text: str) -> Sensor:
-    """A sensor to fit, ``SIGNAL: delay, lag`` (either or both)."""
+    """A signal's sensor, ``SIGNAL: delay, lag``: each named one fitted, or declared with its
+    value, ``lag = 2 ms`` (a logger's anti-alias filter as its data sheet gives it)."""
     name, colon, what = text.partition(":")
     name = name.strip()
-    words = [w.strip().lower() for w in what.split(",") if w.strip()]
-    if not colon or not words or any(w not in ("delay", "lag") for w in words):
-        raise UnitError(
-            f"--sensor '{text}'; expected 'SIGNAL: delay, lag' (either or both) such as "
-            "'support_force: delay, lag'",
-            field="--sensor",
-        )
-    known = {k.lower(): k for k in signal_units()}
-    if name.lower() not in known:
+    items = [w.strip() for w in what.split(",") if w.strip()]
+    expected = (
+        "expected 'SIGNAL: delay, lag' (either or both, each fitted, or declared as 'lag = 2 ms') such as "
+        "'support_force: delay, lag'"
+    )
+    found: dict[str, float | None] = {}
+    for item in items:
+        word, eq, value = item.partition("=")
+        word = word.strip().lower()
+        if word not in ("delay", "lag") or word in found:
+            raise UnitError(f"--sensor '{text}'; {expected}", field="--sensor")
+        found[word] = None
+        if eq:
+            known = _quantity(value.strip(), "s", f"--sensor {name} {word}")
+            if not 0 <= known <= 1.0:
+                raise UnitError(
+                    f"--sensor {name} {word}: {value.strip()}; expected 0 to 1 s", field="--sensor"
+                )
+            found[word] = known
+    if not colon or not found:
+        raise UnitError(f"--sensor '{text}'; {expected}", field="--sensor")
+    signals = {k.lower(): k for k in signal_units()}
+    if name.lower() not in signals:
         raise UnitError(f"--sensor '{text}': unknown signal '{name}'", field="--sensor")
-    return Sensor(known[name.lower()], delay="delay" in words, lag="lag" in words)
+    return Sensor(
+        signals[name.lower()],
+        delay="delay" in found and found["delay"] is None,
+        lag="lag" in found and found["lag"] is None,
+        known_delay=found.get("delay"),
+        known_lag=found.get("lag"),
+    )
 
 
 def parse_noise(text: str) -> tuple[str, float]:

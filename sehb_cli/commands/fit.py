@@ -24,7 +24,8 @@ SensorOpt = Annotated[
         "--sensor",
         metavar="SIGNAL: delay, lag",
         help="Fit a pure delay and/or a first-order lag of a signal's sensor, e.g. "
-        "'support_force: delay, lag' (0 to 50 ms). Repeatable.",
+        "'support_force: delay, lag' (0 to 50 ms), or declare one known: 'p_hp: lag = 2 ms' "
+        "(a logger's anti-alias filter). Repeatable.",
         show_default=False,
     ),
 ]
