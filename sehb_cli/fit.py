@@ -148,8 +148,13 @@ a ripple (the supporting piston ringing on its oil column at some hundred hertz 
 accumulator blocks) sampled at a few milliseconds makes the residual rise and fall along the
 valley of the parameters as its phase moves; averaged over 20 ms the valley is smooth, and the
 fit refines on the raw series from there (a continuation)."""
+STAGE_TOLERANCE = 1e-3
+"""Relative tolerance of the cost and of the step that ends a smoothed stage's local fit, [-]
+(the raw stage goes on from its end to 1e-10)."""
 MAX_EVALUATIONS = 60
 """Largest number of model evaluations (excluding Jacobians) of one start."""
+BARRIER_POINTS = (0.25, 0.5, 0.75)
+"""Where on the line from the best minimum to another the cost is read for a barrier between them."""
 MINIMA_SIGMAS = 3.0
 """Two minima whose costs differ by less than this many standard deviations of that difference
 under the noise are equal within the noise (see :func:`_minima`)."""
@@ -783,10 +788,14 @@ class Objective:
         return self.cache[key]
 
     def jac(self, theta: np.ndarray) -> np.ndarray:
-        """Central differences (one-sided at a bound), all columns as one batch."""
+        """Central differences (one-sided at a bound), all columns as one batch; on a smoothed
+        stage forward differences (the averaged residual has no ringing to step over), half
+        the integrations."""
         n, n_p = self.n, self.n_p
         h = np.concatenate([np.full(n_p, DIFF_STEP), np.full(n - n_p, TIME_STEP)])
         up, down = np.minimum(theta + h, self.hi), np.maximum(theta - h, self.lo)
+        if self.window > 0:
+            down = np.where(up > theta, theta, down)
         points = np.concatenate([theta + np.diag(up - theta), theta + np.diag(down - theta)])
         cols = self.residuals_at(points, self.window)
         return np.stack([(cols[i] - cols[n + i]) / (up[i] - down[i]) for i in range(n)], axis=1)
@@ -799,8 +808,12 @@ class Objective:
         return np.array([0.5 * float(r @ r) for r in self.residuals_at(points, window)])
 
     def local(self, x0: np.ndarray) -> Any:
+        """The local fit from ``x0`` at the current stage: to the tolerances of
+        :data:`STAGE_TOLERANCE` on a smoothed stage (its end is only the next stage's start),
+        to 1e-10 on the raw residuals."""
         from scipy.optimize import least_squares
 
+        tol = STAGE_TOLERANCE if self.window > 0 else 1e-10
         return least_squares(
             self.fun,
             x0,
@@ -809,8 +822,8 @@ class Objective:
             method="trf",
             x_scale=1.0,
             max_nfev=MAX_EVALUATIONS,
-            xtol=1e-10,
-            ftol=1e-10,
+            xtol=tol,
+            ftol=tol,
             gtol=1e-8,
             verbose=VERBOSE,
         )
@@ -982,7 +995,7 @@ def fit(
         if not lower or polish == PROFILE_RESTARTS:
             break
     results = _with_profiles(results, profiles, theta, sigma, quantile)
-    results, more = _minima(results, runs, solutions, theta, cost, s2)
+    results, more = _minima(results, runs, solutions, theta, cost, s2, lambda p: objective.costs(p, 0.0))
     outcome = objective.outcome_of(theta[None, :])[0]
     tests, simulated = _tested(problem, outcome, theta[n_p:], levels)
     return FitResult(
@@ -1571,6 +1584,7 @@ def _minima(
     theta: np.ndarray,
     cost: float,
     s2: float,
+    costs_at: Callable[[np.ndarray], np.ndarray],
 ) -> tuple[list[ParameterResult], list[str]]:
     """Starts that ended at other values with a cost equal within the noise: the difference of
     two minima's costs, 0.5 (|r_i|^2 - |r_best|^2) with the data y = f + e, carries the noise
@@ -1578,23 +1592,32 @@ def _minima(
     cost within :data:`MINIMA_SIGMAS` times that (or within chi^2(0.95, 1) / 2 s^2) is one another
     noise draw could rank first, and it lies in the likelihood-ratio region of the best. Each
     such start is listed; the interval of each value they disagree on (outside the best's) spans
-    them all where they lie within twice its half-width (the same valley), and a value with a
-    minimum farther away (another valley) or spanning its bounds is not determined. The fit does not pick
-    one: the interval holds each."""
+    them all where the cost between them (at :data:`BARRIER_POINTS` on the line from the best)
+    stays within that noise of the higher minimum (one valley with bumps: the ringing's phase);
+    where it rises more (a barrier: another valley), or where the minima span the bounds, the
+    value is not determined. The fit does not pick one: the interval holds each."""
     best_r = next(r for x, r in solutions if np.array_equal(x, theta))
     equal = []
     for run, (x, r) in zip(runs, solutions, strict=True):
         run["cost_noise"] = float(np.linalg.norm(r - best_r)) * math.sqrt(s2)
         spread = MINIMA_SIGMAS * run["cost_noise"]
         if run["cost"] - cost <= max(0.5 * CHI2_95 * s2, spread) and not np.allclose(x, theta, atol=1e-6):
-            equal.append((run, x))
+            equal.append((run, x, max(0.5 * CHI2_95 * s2, spread)))
+    if equal:  # the cost on the line between the best and each: one batch
+        line = np.array([theta + f * (x - theta) for _, x, _ in equal for f in BARRIER_POINTS])
+        between = costs_at(line).reshape(len(equal), len(BARRIER_POINTS))
+        for (run, _, allowed), row in zip(equal, between, strict=True):
+            run["barrier"] = float(row.max() - max(cost, run["cost"]))
+            run["apart"] = bool(run["barrier"] > allowed)
     disagree: dict[str, list[float]] = {}
-    for run, _ in equal:
+    apart_of: dict[str, bool] = {}
+    for run, _, _ in equal:
         run["equal_cost"] = True
         for r in results:
             other = run["value"][r.name]
             if not r.ci95[0] <= other <= r.ci95[1]:
                 disagree.setdefault(r.name, [r.value]).append(other)
+                apart_of[r.name] = apart_of.get(r.name, False) or run["apart"]
     if not disagree:
         return results, []
     out = []
@@ -1605,15 +1628,7 @@ def _minima(
         values = disagree[r.name]
         low, high = min(r.ci95[0], *values), max(r.ci95[1], *values)
         spans = low <= r.lower * (1 + 1e-9) and high >= r.upper * (1 - 1e-9)
-        # a minimum beyond twice the interval's half-width from the best is another valley,
-        # not the same one's other side: the region is not one interval, the value not determined
-        if r.kind == "spec":
-            apart = [abs(math.log(v / r.value)) for v in values] if r.value > 0 else [math.inf]
-            half = 0.5 * math.log(r.ci95[1] / r.ci95[0]) if r.ci95[0] > 0 else math.inf
-        else:
-            apart = [abs(v - r.value) for v in values]
-            half = 0.5 * (r.ci95[1] - r.ci95[0])
-        spans = spans or max(apart) > 2.0 * half
+        spans = spans or apart_of[r.name]
         out.append(
             dataclasses.replace(
                 r,
