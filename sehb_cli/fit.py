@@ -1327,7 +1327,7 @@ def _with_profiles(
             ci_at_bound=r.ci_at_bound or ci != raw,
             ci_method="profile",
             identifiable=not spans,
-            reason="its 95 % interval is wider than the bounds" if spans else "",
+            reason="its profile stays within the interval's level from bound to bound" if spans else "",
         )
     return out
 

@@ -6,6 +6,7 @@ a sensor delay) that must either recover the truth or exit 1 saying why."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -326,9 +327,10 @@ def study():
     return spec, known, step_response(true, StepOptions(step=5000.0, t_end=0.7))
 
 
-def _study_data(response, *, seed, rate=1000.0, early=0.0, clock=0.0, delay=0.0, lag=0.0):
+def _study_data(response, *, seed, rate=1000.0, early=0.0, clock=0.0, delay=0.0, lag=0.0, filtered=0.0):
     """support_force, p_bore, p_hp as a logger writes them (1 % noise of their range), on a clock
-    that starts ``early`` before the step and reads ``clock`` at the logger's start."""
+    that starts ``early`` before the step and reads ``clock`` at the logger's start, each through
+    an anti-alias lag ``filtered`` before it is sampled (point samples where 0)."""
     from sehb_cli.fit import FitData, Series, first_order_lag
     from sehb_cli.model.brake import INDEX
 
@@ -339,7 +341,7 @@ def _study_data(response, *, seed, rate=1000.0, early=0.0, clock=0.0, delay=0.0,
         y = response.signals[name] if name in response.signals else response.states[:, INDEX[name]]
         if name == "support_force":
             y = np.interp(response.t - delay, response.t, first_order_lag(response.t, y, lag))
-        v = np.interp(t, response.t, y)
+        v = np.interp(t, response.t, first_order_lag(response.t, y, filtered))
         series.append(Series(name, t + early + clock, v + 0.01 * np.ptp(v) * rng.standard_normal(len(v))))
     return series, FitData
 
@@ -350,8 +352,9 @@ def _study_fit(study, *, sensors=(), **case):
 
     spec, known, response = study
     series, FitData = _study_data(response, **case)
-    data = FitData(5000.0, 0.6, series=tuple(series), auto_step=True,
-                   sensors=tuple(Sensor("support_force", delay=True, lag=True) for _ in sensors))  # fmt: skip
+    fitted = tuple(Sensor("support_force", delay=True, lag=True) for _ in sensors)
+    declared = tuple(Sensor(s.signal, known_lag=case["filtered"]) for s in series if case.get("filtered"))
+    data = FitData(5000.0, 0.6, series=tuple(series), auto_step=True, sensors=fitted + declared)
     result = fit(spec, [parse_parameter(name, spec) for name in known], data, starts=3)
     covered = all(p.ci95[0] <= known[p.name] <= p.ci95[1] for p in result.parameters if p.kind == "spec")
     return result, covered
@@ -385,24 +388,70 @@ def test_intervals_cover_the_truth_over_20_noise_seeds(study):
                 strict=False,
             ),
         ),
-        pytest.param(
-            {"rate": 200.0},
-            marks=pytest.mark.xfail(
-                reason="not solved: logged at 200 Hz without an anti-alias filter the fit can end in "
-                "another minimum whose residuals look like noise (seed 2: precharge -16 %)",
-                strict=False,
-            ),
-        ),
+        {"rate": 200.0},
+        {"rate": 200.0, "filtered": 0.002},
     ],
-    ids=["early-7ms", "clock-3s", "delay-10ms", "lag-5ms", "delay-fitted", "lag-fitted", "200Hz"],
+    ids=["early-7ms", "clock-3s", "delay-10ms", "lag-5ms", "delay-fitted", "lag-fitted", "200Hz", "200Hz-aa"],
 )
 def test_no_bench_case_passes_with_the_truth_outside_its_interval(study, case):
     """Each bench case of the issue either recovers the values (the step time, the delay or the
     lag fitted) or fails, saying why; none passes with a truth outside its interval."""
-    for seed in (0, 2):
+    for seed in (0, 2, 5) if "rate" in case else (0, 2):
         result, covered = _study_fit(study, seed=seed, **case)
         assert covered or not result.passed, {p.name: (p.value, p.ci95) for p in result.parameters}
         if "sensors" in case or "early" in case or "clock" in case:
             assert result.passed, (result.notices, result.residual_test)
         elif "delay" in case or "lag" in case:  # an unfitted delay or lag: the residuals are not noise
             assert not result.explained
+
+
+# --- coarse logging, several minima, intervals from the profile ---------------------------------
+
+
+def test_200_hz_point_samples_exit_1_naming_the_minima(sehb, bench, tmp_path):
+    """Logged at 200 Hz without an anti-alias filter, the ringing at the block falls between the
+    samples or on one: the cost has minima of equal cost along the valley (seed 1: the start and
+    the profile's dips end apart). The fit does not pick one: either the truth is inside the
+    interval, or it exits 1 naming the values not determined and the minima."""
+    value, response = bench
+    r, doc = _fit_bench(sehb, _bench_csv(tmp_path / "coarse.csv", response, seed=1, rate=200.0))
+    fitted = doc["parameters"]["accumulators.high_pressure_precharge"]
+    if r.code == 0:
+        assert fitted["ci95"][0] <= value <= fitted["ci95"][1], fitted
+    else:
+        assert r.code == 1 and not fitted["identifiable"], r.err
+        assert "several minima of equal cost" in fitted["reason"]
+        assert any("valleys apart, not determined" in n for n in doc["notices"]), doc["notices"]
+
+
+def test_a_declared_sensor_lag_is_read_and_absurd_ones_refused(sehb, tmp_path):
+    """``--sensor 'X: lag = 2 ms'`` declares a known lag (a logger's anti-alias filter), not fitted;
+    a negative or absurd one is refused, exit 2, naming the option."""
+    from sehb_cli.fitdata import parse_sensor
+
+    sensor = parse_sensor("P_HP: lag = 2 ms, delay")
+    assert (sensor.signal, sensor.known_lag, sensor.lag, sensor.delay) == ("p_hp", 0.002, False, True)
+    assert sensor.known_delay is None
+    path = tmp_path / "data.csv"
+    path.write_text("t [s],p_hp [bar]\n0,0\n0.1,10\n0.2,20\n", encoding="utf-8")
+    for text in ("p_hp: lag = -1 ms", "p_hp: lag = 5 s", "p_hp: lag, lag", "p_hp: lag = 2 kg"):
+        r = sehb("fit", "--data", path, "--step", "5000N", "--param", "valve.damping", "--sensor", text)
+        assert r.code == 2 and "--sensor" in r.err and "Traceback" not in r.err, (text, r.err)
+
+
+def test_the_profile_reads_each_side_and_finds_another_valley():
+    """The edge of a profile at the likelihood-ratio level: exact on a quadratic, each side its
+    own; a dip beyond the edge (another valley) is found, a slope is not."""
+    from sehb_cli.fit import ValueProfile, _edge
+
+    moves = [0.1, 0.2, 0.3, 0.4]
+    assert _edge(moves, [0.5 * (m / 0.1) ** 2 for m in moves], 2.0) == pytest.approx(0.2)
+    assert _edge(moves, [0.5 * (m / 0.05) ** 2 for m in moves], 2.0) == pytest.approx(0.1)
+    assert _edge(moves, [0.0] * 4, 2.0) == math.inf
+    assert _edge(moves, [0.1, 0.2, 0.3, 0.5], 2.0) == pytest.approx(2**0.5 * 0.4 / 0.5**0.5)
+    points = [np.full(2, m) for m in moves]
+    profile = ValueProfile(0, {1.0: moves, -1.0: moves}, {1.0: [1.0, 9.0, 0.5, 4.0], -1.0: [1, 4, 9, 16]},
+                           {1.0: points, -1.0: points}, {1.0: [p for p in points], -1.0: points},
+                           {1.0: 0.15, -1.0: 0.14})  # fmt: skip
+    dips = profile.dips(2.0)
+    assert len(dips) == 1 and dips[0][0] == 0.5 and dips[0][1] is points[2]

@@ -175,6 +175,20 @@ def _met(met: bool) -> Text:
     return Text("met", style="green") if met else Text("MISSED", style="bold red")
 
 
+def profiled(result) -> list[str]:
+    """The intervals read from each value's profile (the cost with the others re-optimised), each
+    side apart: how far below and above the value each reaches, in per cent."""
+    lines = []
+    for p in result.parameters:
+        if p.ci_method != "profile" or not p.identifiable or p.value <= 0:
+            continue
+        below, above = 100 * (p.ci95[0] / p.value - 1), 100 * (p.ci95[1] / p.value - 1)
+        lines.append(f"  {p.name}: {below:+.3g} % / {above:+.3g} %{' (b)' if p.ci_at_bound else ''}")
+    if lines:
+        lines.insert(0, "intervals from the profile (the others re-optimised), below / above the value:")
+    return lines
+
+
 def render_fit(console: Console, result, source: str) -> None:
     console.print(Text.assemble(("SEHB parameter fit", "bold"), f"  {source}"))
     files = ", ".join(f for f, _ in result.data.files) or "(in memory)"
@@ -187,6 +201,8 @@ def render_fit(console: Console, result, source: str) -> None:
     console.print(parameters_table(result))
     if any(p.ci_at_bound for p in result.parameters):
         console.print("(b): the interval reaches a bound of the fit and is cut there", style="dim")
+    for line in profiled(result):
+        console.print(line, style="dim")
     for line in _undetermined(result):
         console.print(line)
     for line in combinations(result):
