@@ -148,9 +148,6 @@ a ripple (the supporting piston ringing on its oil column at some hundred hertz 
 accumulator blocks) sampled at a few milliseconds makes the residual rise and fall along the
 valley of the parameters as its phase moves; averaged over 20 ms the valley is smooth, and the
 fit refines on the raw series from there (a continuation)."""
-STAGE_TOLERANCE = 1e-3
-"""Relative tolerance of the cost and of the step that ends a smoothed stage's local fit, [-]
-(the raw stage goes on from its end to 1e-10)."""
 MAX_EVALUATIONS = 60
 """Largest number of model evaluations (excluding Jacobians) of one start."""
 BARRIER_POINTS = (0.25, 0.5, 0.75)
@@ -686,11 +683,14 @@ def _names(parameters: Sequence[Parameter]) -> list[str]:
     return names
 
 
-def _first_step_time(spec: Spec, parameters: Sequence[Parameter], data: FitData, rtol: float) -> float:
+def _first_step_time(
+    spec: Spec, parameters: Sequence[Parameter], data: FitData, rtol: float
+) -> tuple[float, list[float]]:
     """The step time on the data's clock, estimated: the data's onset less the model's (at the
     start values, sampled as the data are) on the same signals, the median over signals or one
-    signal's, whichever leaves the least smoothed residual. Refused when no signal shows a
-    step."""
+    signal's, whichever leaves the least smoothed residual; and every candidate (each signal's,
+    the median, the record's first sample: a logger triggered by the step), for the screen to
+    judge at its own points. Refused when no signal shows a step."""
     from sehb_cli.limits import T_END_MAX
 
     onsets = {}
@@ -721,8 +721,9 @@ def _first_step_time(spec: Spec, parameters: Sequence[Parameter], data: FitData,
         model = onset(t, np.interp(t, outcome.t, outcome.signals[signal]), noise, scale)
         if model is not None:
             shifts.append(when - model)
+    start = min(float(s.t[0]) for s in data.series)
     if not shifts:
-        return first
+        return first, sorted({first, start})
     # each signal's shift, and their median: the one whose smoothed residual is least (a signal
     # whose onset the fitted values move, or whose first samples hide a small first transient,
     # would shift the step by tens of milliseconds)
@@ -733,13 +734,16 @@ def _first_step_time(spec: Spec, parameters: Sequence[Parameter], data: FitData,
         float(np.sum(problem.residuals(outcome, np.array([c / TIME_UNIT]), SMOOTHING_WINDOWS[0]) ** 2))
         for c in candidates
     ]
-    return candidates[int(np.argmin(costs))]
+    return candidates[int(np.argmin(costs))], sorted({*candidates, start})
 
 
-def _structurals(data: FitData, t0: float | None) -> list[Structural]:
+def _structurals(data: FitData, t0: float | None, candidates: Sequence[float] = ()) -> list[Structural]:
+    """The measurement's quantities to fit: the step time (within :data:`STEP_SEARCH` of its
+    candidates), each sensor's delay and lag."""
     out = []
     if t0 is not None:
-        out.append(Structural("step_at", "step_at", "", t0, t0 - STEP_SEARCH, t0 + STEP_SEARCH))
+        lo, hi = min([t0, *candidates]) - STEP_SEARCH, max([t0, *candidates]) + STEP_SEARCH
+        out.append(Structural("step_at", "step_at", "", t0, lo, hi))
     for sensor in data.sensors:
         lo, hi = SENSOR_BOUNDS
         if sensor.delay:
@@ -788,14 +792,12 @@ class Objective:
         return self.cache[key]
 
     def jac(self, theta: np.ndarray) -> np.ndarray:
-        """Central differences (one-sided at a bound), all columns as one batch; on a smoothed
-        stage forward differences (the averaged residual has no ringing to step over), half
-        the integrations."""
+        """Central differences (one-sided at a bound), all columns as one batch (forward
+        differences on the smoothed stages, half the integrations, sent the 1 kHz bench case of
+        seed 0 into another minimum: the smoothed stage's end picks the basin)."""
         n, n_p = self.n, self.n_p
         h = np.concatenate([np.full(n_p, DIFF_STEP), np.full(n - n_p, TIME_STEP)])
         up, down = np.minimum(theta + h, self.hi), np.maximum(theta - h, self.lo)
-        if self.window > 0:
-            down = np.where(up > theta, theta, down)
         points = np.concatenate([theta + np.diag(up - theta), theta + np.diag(down - theta)])
         cols = self.residuals_at(points, self.window)
         return np.stack([(cols[i] - cols[n + i]) / (up[i] - down[i]) for i in range(n)], axis=1)
@@ -808,12 +810,12 @@ class Objective:
         return np.array([0.5 * float(r @ r) for r in self.residuals_at(points, window)])
 
     def local(self, x0: np.ndarray) -> Any:
-        """The local fit from ``x0`` at the current stage: to the tolerances of
-        :data:`STAGE_TOLERANCE` on a smoothed stage (its end is only the next stage's start),
-        to 1e-10 on the raw residuals."""
+        """The local fit from ``x0`` at the current stage, to 1e-10 on every stage (a smoothed
+        stage ended at 1e-3 saved a fifth of the runs and sent the 1 kHz bench case of seed 0
+        into another minimum)."""
         from scipy.optimize import least_squares
 
-        tol = STAGE_TOLERANCE if self.window > 0 else 1e-10
+        tol = 1e-10
         return least_squares(
             self.fun,
             x0,
@@ -881,18 +883,22 @@ def _run_record(x0: np.ndarray, sol: Any, names: list[str], n_p: int, origin: st
 
 def _prepared(
     spec: Spec, parameters: Sequence[Parameter], data: FitData, rtol: float
-) -> tuple[FitData, list[Structural], dict[str, tuple[float, str]]]:
-    """The data with the simulated time the step time needs, the measurement's quantities to fit
-    and each signal's noise (value, source)."""
+) -> tuple[FitData, list[Structural], dict[str, tuple[float, str]], list[float]]:
+    """The data with the simulated time the step time needs, the measurement's quantities to fit,
+    each signal's noise (value, source) and the step time's candidates (none when it is given)."""
     from sehb_cli.limits import T_END_MAX
 
-    t0 = _first_step_time(spec, parameters, data, rtol) if data.auto_step and data.series else None
+    t0, candidates = (
+        _first_step_time(spec, parameters, data, rtol) if data.auto_step and data.series else (None, [])
+    )
     if t0 is not None:
         last = max(float(s.t[-1]) for s in data.series)
-        t_end = min(T_END_MAX, max(data.t_end - t0, last - t0 + STEP_SEARCH))
+        earliest = min(candidates)
+        t_end = min(T_END_MAX, max(data.t_end - earliest, last - earliest + STEP_SEARCH))
         data = dataclasses.replace(data, t_end=float(t_end))
     before = t0 if t0 is not None else 0.0
-    return data, _structurals(data, t0), {s.signal: noise_level(s, before) for s in data.series}
+    structurals = _structurals(data, t0, candidates)
+    return data, structurals, {s.signal: noise_level(s, before) for s in data.series}, candidates
 
 
 def fit(
@@ -914,7 +920,7 @@ def fit(
     names = _names(parameters)
     begin = time.perf_counter()
     spec = Design.of(spec).spec
-    data, structurals, levels = _prepared(spec, parameters, data, rtol)
+    data, structurals, levels, candidates = _prepared(spec, parameters, data, rtol)
     problem = Problem(data, structurals, {k: v[0] for k, v in levels.items()})
     evaluator = Evaluator(spec, parameters, data, rtol)
     n_p, n = len(parameters), len(parameters) + len(structurals)
@@ -924,14 +930,29 @@ def fit(
     objective = Objective(evaluator, problem, lo, hi)
     stages = [*SMOOTHING_WINDOWS, 0.0] if data.series else [0.0]
 
+    steps = [c / TIME_UNIT for c in candidates]
+    chosen: dict[bytes, np.ndarray] = {}
+
     def screen(thetas: np.ndarray) -> np.ndarray:
+        """The smoothed cost at each point, with the step time's best candidate there (one
+        integration per point: a step time only shifts the simulated signals)."""
         full = np.hstack([thetas, np.repeat(x_start[None, :], len(thetas), axis=0)])
-        return objective.costs(full, stages[0])
+        best = objective.costs(full, stages[0])
+        for value in steps:
+            other = full.copy()
+            other[:, n_p] = value
+            cost = objective.costs(other, stages[0])
+            for k in np.flatnonzero(cost < best):
+                best[k] = cost[k]
+                chosen[thetas[k].tobytes()] = other[k, n_p:].copy()
+        return best
 
     if progress and starts > 1:
         size = max(SCREEN_PER_PARAMETER * n_p, 2 * starts)
         progress(f"screening {size} points for {starts - 1} more starts")
-    first_points = [np.concatenate([x, x_start]) for x in _starts(parameters, starts, seed, screen)]
+    picked = _starts(parameters, starts, seed, screen)
+    screen(picked[0][None, :])  # the given values' step time judged the same way
+    first_points = [np.concatenate([x, chosen.get(x.tobytes(), x_start)]) for x in picked]
     all_names = names + [s.name for s in structurals]
     best, runs, solutions = _search(objective, first_points, all_names, stages, progress)
     n_series = sum(len(s.t) for s in data.series)
