@@ -117,8 +117,8 @@ def _classify(comment: str) -> str:
 def fitted_origins(raw: dict[str, Any]) -> dict[str, str]:
     """The fields a spec's ``[calibration.parameters]`` lists: "fitted (95 % a to b; data)", or with
     the interval's own name where ``[calibration] interval`` gives one ("sensitivity to the events'
-    tolerances a to b; data": an events fit with no residual degree of freedom); "fitted, not
-    determined (...)" where its entry says the data do not determine it."""
+    tolerances a to b; data": an events fit with no residual degree of freedom); "fitted (not
+    determined: ...)" where its entry says the data do not determine it."""
     calibration = raw.get("calibration")
     if not isinstance(calibration, dict) or not isinstance(calibration.get("parameters"), dict):
         return {}
@@ -135,7 +135,7 @@ def fitted_origins(raw: dict[str, Any]) -> dict[str, str]:
             else ""
         )
         determined = not (isinstance(entry, dict) and entry.get("identifiable") is False)
-        out[str(path)] = f"fitted ({span}{data})" if determined else f"fitted, not determined ({span}{data})"
+        out[str(path)] = f"fitted ({span}{data})" if determined else f"fitted (not determined: {span}{data})"
     return out
 
 
