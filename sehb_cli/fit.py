@@ -901,6 +901,57 @@ def _prepared(
     return data, structurals, {s.signal: noise_level(s, before) for s in data.series}, candidates
 
 
+def _first_points(
+    objective: Objective,
+    parameters: Sequence[Parameter],
+    starts: int,
+    seed: int,
+    x_start: np.ndarray,
+    candidates: Sequence[float],
+    window: float,
+    progress: Callable[[str], None] | None,
+) -> list[np.ndarray]:
+    """The starts (:func:`_starts`), judged by the smoothed cost (``window``) at each point with
+    the step time's best candidate there (one integration per point: a step time only shifts
+    the simulated signals), each with the measurement's quantities it starts from."""
+    n_p = objective.n_p
+    steps = [c / TIME_UNIT for c in candidates]
+    chosen: dict[bytes, np.ndarray] = {}
+
+    def screen(thetas: np.ndarray) -> np.ndarray:
+        full = np.hstack([thetas, np.repeat(x_start[None, :], len(thetas), axis=0)])
+        best = objective.costs(full, window)
+        for value in steps:
+            other = full.copy()
+            other[:, n_p] = value
+            cost = objective.costs(other, window)
+            for k in np.flatnonzero(cost < best):
+                best[k] = cost[k]
+                chosen[thetas[k].tobytes()] = other[k, n_p:].copy()
+        return best
+
+    if progress and starts > 1:
+        size = max(SCREEN_PER_PARAMETER * n_p, 2 * starts)
+        progress(f"screening {size} points for {starts - 1} more starts")
+    picked = _starts(parameters, starts, seed, screen)
+    screen(picked[0][None, :])  # the given values' step time judged the same way
+    return [np.concatenate([x, chosen.get(x.tobytes(), x_start)]) for x in picked]
+
+
+def _fitted_from(
+    objective: Objective,
+    point: np.ndarray,
+    runs: list[dict[str, Any]],
+    solutions: list[tuple[np.ndarray, np.ndarray]],
+    names: list[str],
+) -> Any:
+    """The local fit from a point the profile found, recorded with the starts ("profile")."""
+    sol = objective.local(point)
+    runs.append(_run_record(point, sol, names, objective.n_p, "profile"))
+    solutions.append((sol.x, objective.fun(sol.x)))
+    return sol
+
+
 def fit(
     spec: Spec,
     parameters: Sequence[Parameter],
@@ -930,29 +981,9 @@ def fit(
     objective = Objective(evaluator, problem, lo, hi)
     stages = [*SMOOTHING_WINDOWS, 0.0] if data.series else [0.0]
 
-    steps = [c / TIME_UNIT for c in candidates]
-    chosen: dict[bytes, np.ndarray] = {}
-
-    def screen(thetas: np.ndarray) -> np.ndarray:
-        """The smoothed cost at each point, with the step time's best candidate there (one
-        integration per point: a step time only shifts the simulated signals)."""
-        full = np.hstack([thetas, np.repeat(x_start[None, :], len(thetas), axis=0)])
-        best = objective.costs(full, stages[0])
-        for value in steps:
-            other = full.copy()
-            other[:, n_p] = value
-            cost = objective.costs(other, stages[0])
-            for k in np.flatnonzero(cost < best):
-                best[k] = cost[k]
-                chosen[thetas[k].tobytes()] = other[k, n_p:].copy()
-        return best
-
-    if progress and starts > 1:
-        size = max(SCREEN_PER_PARAMETER * n_p, 2 * starts)
-        progress(f"screening {size} points for {starts - 1} more starts")
-    picked = _starts(parameters, starts, seed, screen)
-    screen(picked[0][None, :])  # the given values' step time judged the same way
-    first_points = [np.concatenate([x, chosen.get(x.tobytes(), x_start)]) for x in picked]
+    first_points = _first_points(
+        objective, parameters, starts, seed, x_start, candidates, stages[0], progress
+    )
     all_names = names + [s.name for s in structurals]
     best, runs, solutions = _search(objective, first_points, all_names, stages, progress)
     n_series = sum(len(s.t) for s in data.series)
@@ -992,9 +1023,7 @@ def fit(
             # the profile found a lower cost than the starts did: the local fit goes on from there
             if progress:
                 progress(f"the profile found a lower cost ({below[0]:.4g}); fitting on from there")
-            sol = objective.local(below[1])
-            runs.append(_run_record(below[1], sol, all_names, n_p, "profile"))
-            solutions.append((sol.x, objective.fun(sol.x)))
+            sol = _fitted_from(objective, below[1], runs, solutions, all_names)
             if sol.cost < best.cost:
                 best = sol
             continue
@@ -1008,9 +1037,7 @@ def fit(
         for _, point in dips:
             if progress:
                 progress("fitting from a second valley of the profile")
-            sol = objective.local(point)
-            runs.append(_run_record(point, sol, all_names, n_p, "profile"))
-            solutions.append((sol.x, objective.fun(sol.x)))
+            sol = _fitted_from(objective, point, runs, solutions, all_names)
             if sol.cost < best.cost - 0.5 * s2:
                 best, lower = sol, True
         if not lower or polish == PROFILE_RESTARTS:
