@@ -295,7 +295,9 @@ class Structural:
 class ParameterResult:
     """One fitted parameter (SI): value, interval, start, bounds, and whether the data determine
     it (``reason`` says why not). ``interval`` says what the interval is; ``ci_at_bound`` that it
-    was clipped at a bound; ``kind`` "spec" for a spec field, else the measurement's quantity."""
+    was clipped at a bound; ``kind`` "spec" for a spec field, else the measurement's quantity;
+    ``ci_method`` "profile" where a side of the interval is the value's own profile's (skewed),
+    else "linearisation"."""
 
     name: str
     value: float
