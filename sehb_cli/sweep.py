@@ -224,16 +224,27 @@ def estimated_time(run: str, samples: int, workers: int) -> float:
     return samples * COST_PER_SAMPLE[run] / max(workers, 1)
 
 
-def check_cost(run: str, samples: int, workers: int, confirmed: bool) -> None:
-    """Refuse a sweep estimated above :data:`MAX_UNASKED_TIME` unless ``confirmed`` (--yes)."""
+def sample_count(variations: Sequence[Variation], samples: int) -> tuple[int, str]:
+    """How many samples :func:`draw` makes of ``variations``, and the option that sets the
+    number: ``--samples`` for random draws, ``--vary`` for grids and value lists (their full
+    factorial). Counted before any is drawn, so that a sweep too long to run unasked is refused
+    before its samples fill the memory."""
+    if variations and not any(v.random for v in variations):
+        return math.prod(int(v.args[2]) if v.kind == "grid" else len(v.args) for v in variations), "--vary"
+    return samples, "--samples"
+
+
+def check_cost(run: str, samples: int, workers: int, confirmed: bool, option: str = "--vary") -> None:
+    """Refuse a sweep estimated above :data:`MAX_UNASKED_TIME` unless ``confirmed`` (--yes);
+    ``option`` is the one that set the number of samples (:func:`sample_count`)."""
     estimate = estimated_time(run, samples, workers)
     if estimate > MAX_UNASKED_TIME and not confirmed:
         raise ValidityError(
-            f"--vary: {samples:,} samples of {run} take about {duration(estimate)} on {workers} "
+            f"{option}: {samples:,} samples of {run} take about {duration(estimate)} on {workers} "
             f"process{'es' if workers > 1 else ''} (estimate: {COST_PER_SAMPLE[run]:g} s per sample and "
             f"core), above the {duration(MAX_UNASKED_TIME)} a sweep runs unasked; add --yes to run it, "
             "or fewer samples or grid points",
-            field="--vary",
+            field=option,
         )
 
 
@@ -812,11 +823,13 @@ def run(spec: Any, request: SweepRequest, on_done: Callable[[int, int], None] | 
         raise UnitError(f"--run: '{request.run}'; expected one of: {', '.join(RUNS)}")
     design = Design.of(spec)
     variations = [parse_variation(text) for text in request.vary]
+    workers = request.jobs or os.cpu_count() or 1
+    if request.samples >= 1:  # fewer: refused by draw, with its own reason
+        count, option = sample_count(variations, request.samples)
+        check_cost(request.run, count, workers, request.confirmed, option)
     values = draw(variations, request.samples, request.seed)
     check_values(variations, values)
     options = _run_options(design, request)
-    workers = request.jobs or os.cpu_count() or 1
-    check_cost(request.run, len(values), workers, request.confirmed)
     chunk_list = chunks(
         request.run, design.spec, options, variations, values, request.chunk_size, request.numerical
     )

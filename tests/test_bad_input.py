@@ -212,6 +212,17 @@ def test_a_sweep_above_the_limit_needs_yes():
     assert re.search(r"about [\d.]+ h on 2 processes", line), line
 
 
+def test_a_sweep_of_too_many_draws_names_samples_before_drawing_them():
+    """The count is the option's (--samples, not --vary) and is refused before 1e9 samples are
+    drawn (was: drawn first, gigabytes and seconds, then refused as --vary)."""
+    start = time.perf_counter()
+    result = invoke("sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "1000000000", "--jobs", "1")
+    assert result.exit_code == ExitCode.BAD_INPUT
+    line = one_error_line(result, "--samples: 1,000,000,000 samples of simulate", "--yes")
+    assert line.startswith("error: --samples:")
+    assert time.perf_counter() - start < 2
+
+
 def test_the_sweep_estimate_scales_with_samples_and_workers():
     from sehb_cli.errors import ValidityError
     from sehb_cli.sweep import COST_PER_SAMPLE, MAX_UNASKED_TIME, check_cost, estimated_time
