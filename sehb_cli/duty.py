@@ -183,6 +183,19 @@ def plan(spec: Spec, options: DutyOptions) -> DutyPlan:
             "or a drag braking (--drag-distance and --drag-slope above 0)",
             field=given,
         )
+    drag_speed = pick(options.drag_speed, d.drag_speed)
+    if drag_slope > 0 and drag_distance > DWELL_MAX * drag_speed:  # the drag is sampled: a day at most
+        given = next(
+            (name for name, option in (("--drag-distance", options.drag_distance),
+                                       ("--drag-speed", options.drag_speed)) if option is not None),
+            "duty.drag_distance",
+        )  # fmt: skip
+        raise ValidityError(
+            f"{given}: a drag braking of {drag_distance / 1e3:.4g} km at {drag_speed * 3.6:.4g} km/h lasts "
+            f"{drag_distance / drag_speed / 3600:.3g} h; expected a drag of at most {DWELL_MAX / 3600:g} h "
+            "(a descent of some km, such as '10 km' at '80 km/h')",
+            field=given,
+        )
     return DutyPlan(
         stops=stops,
         stop_speed=pick(
@@ -190,7 +203,7 @@ def plan(spec: Spec, options: DutyOptions) -> DutyPlan:
         ),
         dwell=pick(options.dwell, d.dwell),
         drag_slope=max(drag_slope, 0.0),
-        drag_speed=pick(options.drag_speed, d.drag_speed),
+        drag_speed=drag_speed,
         drag_distance=drag_distance,
         fade=fade,
         fade_source="none" if fade[1] == 0 else choice,

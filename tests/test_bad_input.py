@@ -894,6 +894,29 @@ def test_a_dwell_option_beyond_a_day_is_refused():
     one_error_line(result, "--dwell: 1e+09 s", "0 to 86400 s")
 
 
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["--drag-distance", "1e9 km"], "--drag-distance: a drag braking of 1e+09 km at 80 km/h lasts"),
+        (["--drag-speed", "0.001 km/h"], "--drag-speed: a drag braking of 10 km at 0.001 km/h lasts"),
+        (["--drag-distance", "2000 km", "--drag-speed", "80 km/h"], "--drag-distance: "),
+    ],
+)
+def test_a_drag_longer_than_a_day_is_refused(args, fragment):
+    """The drag is sampled: 1e9 km asked for 67 GB and ended in a MemoryError that named no option."""
+    result = invoke("duty", *args)
+    assert result.exit_code == ExitCode.BAD_INPUT
+    one_error_line(result, fragment, "at most 24 h")
+
+
+def test_a_drag_of_a_day_runs_the_plan():
+    from sehb_cli.duty import DutyOptions, plan
+    from sehb_cli.io import load_spec
+
+    spec = load_spec().spec
+    assert plan(spec, DutyOptions(drag_distance=86400 * 10.0, drag_speed=10.0)).drag_distance == 864e3
+
+
 @pytest.mark.parametrize("word", ["ton", "tons"])
 def test_a_ton_is_refused_as_ambiguous(write, word):
     """pint reads "40 ton" as a US short ton (36.3 t): a silently wrong mass for a rail vehicle.
