@@ -235,6 +235,11 @@ class TrainVehicle(Section):
             )
         if self.rotating_mass is not None and self.rotating_mass_share is not None:
             raise ValueError("give rotating_mass or rotating_mass_share, not both")
+        if self.mass is not None and self.rotating_mass is not None and self.rotating_mass > self.mass:
+            raise ValueError(
+                f"rotating_mass: {self.rotating_mass:,.0f} kg is more than the mass {self.mass:,.0f} kg; "
+                "expected at most the mass, as rotating_mass_share is at most 1"
+            )
         if self.conventional is not None:
             if self.mass is None:
                 raise ValueError("mass: missing (a conventional vehicle states its mass ready for service)")

@@ -343,6 +343,10 @@ BAD = {
         '[train]\nspeed = "100 km/h"\n[[vehicles]]\nsehb = "nowhere.toml"\nlength = "20 m"\naxles = 4\n',
         "vehicles[0].sehb: 'nowhere.toml': no such file",
     ),
+    "rotating mass above the mass": (
+        '[train]\nspeed = "100 km/h"\n' + conventional(rot=50000),
+        "vehicles[0]: rotating_mass: 50,000 kg is more than the mass 40,000 kg",
+    ),
     "profile short of the stop": (
         '[train]\nspeed = "100 km/h"\ngradient = [["-0.1 km", -10]]\nprofile_end = "0.2 km"\n'
         + conventional(),
