@@ -78,9 +78,13 @@ class Commands(TyperGroup):
             warnings.simplefilter("ignore", RuntimeWarning)
             try:
                 code = super().main(argv, prog_name, complete_var, standalone_mode=False, **extra) or 0
-            except click_errors.NoArgsIsHelpError as exc:
+            except click_errors.NoArgsIsHelpError as exc:  # `sehb` alone: the help, then why exit 2
                 exc.show()
-                code = exc.exit_code
+                error = SehbError(
+                    "no command given; expected one of the commands listed above, such as 'sehb size'"
+                )
+                error.exit_code = ExitCode.BAD_INPUT
+                code = emit(error, json_out)
             except click_errors.ClickException as exc:
                 code = _usage_error(exc, argv, json_out)
             except typer.Abort as exc:  # click's word for an interrupt it caught

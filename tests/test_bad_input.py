@@ -205,6 +205,15 @@ def test_bad_options_exit_2_in_one_line_at_once(args, fragments):
     assert time.perf_counter() - start < 10  # refused up front, not after a simulation
 
 
+def test_no_command_gives_the_help_and_says_why_it_exits_2():
+    """`sehb` alone: the commands listed, then one error line (was: the help and exit 2 unsaid)."""
+    result = invoke()
+    assert result.exit_code == ExitCode.BAD_INPUT
+    assert "check-stability" in result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
+    assert errors == ["error: no command given; expected one of the commands listed above, such as 'sehb size'"]
+
+
 def test_a_sweep_above_the_limit_needs_yes():
     result = invoke("sweep", "--vary", "mu=grid(0.3, 0.45, 1000000)", "--jobs", "2")
     assert result.exit_code == ExitCode.BAD_INPUT
