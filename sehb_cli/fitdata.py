@@ -303,12 +303,26 @@ def read_events(path: Path) -> EventsFile:
     for key in step:
         if key not in ("force", "at", "duration"):
             raise SpecError(f"{name}: step.{key}: unknown key; expected force, at, duration", source=name)
+    from sehb_cli.limits import STEP_MAX, STEP_MIN, T_END_MAX
+
     if "force" in step:
         out.step = _quantity(step["force"], "N", f"{name}: step.force")
+        if not STEP_MIN <= out.step <= STEP_MAX:  # named as written, not as the --step it stands for
+            raise SpecError(
+                f"{name}: step.force: {step['force']!r}; expected a force from {STEP_MIN:g} to "
+                f"{STEP_MAX:g} N such as '5000 N'",
+                source=name,
+            )
     if "at" in step:
         out.at = _quantity(step["at"], "s", f"{name}: step.at")
     if "duration" in step:
         out.duration = _quantity(step["duration"], "s", f"{name}: step.duration")
+        if not 0 < out.duration <= T_END_MAX:  # named as written, not as a --t-end fit does not have
+            raise SpecError(
+                f"{name}: step.duration: {step['duration']!r}; expected a time above 0 and up to "
+                f"{T_END_MAX:g} s such as '0.6 s'",
+                source=name,
+            )
     for key, value in _table(raw, "events", name).items():
         where = f"{name}: events.{key}"
         if key not in EVENT_METRICS and key not in TIME_METRICS:

@@ -252,6 +252,26 @@ def test_data_not_on_the_given_step_time_exit_2(sehb, tmp_path, rows, fragment):
     assert r.code == 2 and fragment in r.err, r.err
 
 
+@pytest.mark.parametrize(
+    ("step", "fragment"),
+    [
+        ('force = "5000 N"\nduration = "-1 s"', "events.toml: step.duration: '-1 s'; expected a time above 0"),
+        ('force = "5000 N"\nduration = "100 s"', "events.toml: step.duration: '100 s'"),
+        ('force = "-5000 N"', "events.toml: step.force: '-5000 N'; expected a force from 1"),
+        ('force = "5 bar"', "events.toml: step.force: '5 bar' is a pressure"),
+    ],
+)
+def test_a_step_in_an_events_file_is_named_as_written(sehb, write, step, fragment):
+    """[step] duration and force are named as the file writes them (was: "--t-end: 0 s", an option
+    fit does not have, and "--step"), and not prefixed with the spec the fit starts from."""
+    path = write(f'[step]\n{step}\n[events]\ncontact = "60 ms +- 10 ms"\n', "events.toml")
+    r = sehb("fit", "--data", path, "--param", "valve.nominal_flow")
+    assert r.code == 2
+    lines = r.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: ") and fragment in lines[0], r.err
+    assert "--t-end" not in r.err and "--step" not in r.err and "prototype" not in r.err
+
+
 def test_bad_events_file_exit_2(sehb, write):
     path = write('[events]\ncontact = "60 ms"\n', "events.toml")
     r = sehb("fit", "--data", path, "--step", "5000N", "--param", "valve.damping")

@@ -70,9 +70,13 @@ def emit(error: SehbError, json_out: bool) -> int:
 
 def fail(error: SehbError, source: str | None = None) -> typer.Exit:
     """Report a SehbError of a command (see :func:`emit`); an engine's message about a spec field
-    ("requirements.stopping_distance: ...") is prefixed with the spec it came from."""
+    ("requirements.stopping_distance: ...") is prefixed with the spec it came from; one that starts
+    with its own file ("events.toml: step.force: ...", a data file) is not."""
     text = str(error)
-    if source is not None and not text.startswith(source) and re.match(r"[a-z_]+\.[a-z_]+[ :]", text):
+    own_file = re.match(r"\S+\.(?:toml|csv|json):", text)
+    if source is not None and not text.startswith(source) and not own_file and re.match(
+        r"[a-z_]+\.[a-z_]+[ :]", text
+    ):
         error = type(error)(f"{source}: {text}", field=error.field, source=source)
     return typer.Exit(emit(error, JSON_ERRORS.get()))
 
