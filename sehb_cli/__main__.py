@@ -1,3 +1,10 @@
-from sehb_cli.cli import main
+try:  # Ctrl-C while the command line loads: one line, exit 130 (sehb_cli.cli says it from here on)
+    from sehb_cli.cli import main
+except KeyboardInterrupt:  # pragma: no cover - driven by a subprocess test
+    import sys
+
+    sys.stderr.write("error: interrupted (Ctrl-C)\n")
+    exec("pass", {})  # see sehb_cli.cli.forget_caught_interrupt
+    raise SystemExit(130) from None
 
 main()

@@ -4,12 +4,13 @@ Each command lives in its own module of :mod:`sehb_cli.commands` (options, one e
 view); this module holds what they share at the outermost edge: every error ends in one
 ``error:`` line and a documented exit code, never a traceback."""
 
-import signal
 import sys
-import warnings
-from typing import Annotated, Any
 
 try:  # Ctrl-C while the command line's own imports load (a second or so): one line, exit 130
+    import signal
+    import warnings
+    from typing import Annotated, Any
+
     import typer
     from typer.core import TyperGroup
 
@@ -39,6 +40,7 @@ try:  # Ctrl-C while the command line's own imports load (a second or so): one l
     from sehb_cli.errors import ExitCode, Interrupted, SehbError, Terminated, interrupted_by, unexpected
 except KeyboardInterrupt:  # pragma: no cover - driven by a subprocess test
     sys.stderr.write("error: interrupted (Ctrl-C)\n")
+    exec("pass", {})  # see forget_caught_interrupt
     raise SystemExit(130) from None
 
 # The engine modules (numpy, scipy, pydantic, pint behind them) are imported inside the commands,
@@ -96,6 +98,8 @@ class Commands(TyperGroup):
             finally:
                 JSON_ERRORS.reset(token)
                 compile_report()
+        if code == ExitCode.INTERRUPTED:
+            forget_caught_interrupt()
         if standalone_mode:
             sys.exit(code)
         return code
@@ -204,6 +208,16 @@ def _terminate(signum: int, frame: Any) -> None:
     raise Terminated
 
 
+def forget_caught_interrupt() -> None:
+    """Let exit 130 stand after an interrupt that was caught. CPython marks a KeyboardInterrupt
+    that ends a string ``exec`` (dataclasses and namedtuples build their methods so while a module
+    loads) as unhandled even when a caller catches it, and under ``python -m`` it then ends the
+    process by SIGINT (-2) whatever code it exits with (script files and ``-c`` do not check the
+    mark). Each string ``exec`` clears the mark as it starts, so one that ends normally removes it;
+    it runs only after an interrupt was caught, so it hides no real one."""
+    exec("pass", {})
+
+
 def main() -> None:
     """Console-script entry point: every error is reported by :class:`Commands` in one line with
     its exit code (never a traceback)."""
@@ -212,4 +226,5 @@ def main() -> None:
         app(standalone_mode=True)
     except KeyboardInterrupt as exc:
         typer.echo(f"error: {interrupted_by(exc)}", err=True)
+        forget_caught_interrupt()
         sys.exit(130)

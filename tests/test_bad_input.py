@@ -841,6 +841,34 @@ def test_ctrl_c_while_the_command_line_loads_is_one_line(module):
     assert proc.stderr == "error: interrupted (Ctrl-C)\n", proc.stderr
 
 
+@pytest.mark.parametrize("module", ["typer._adapters", "sehb_cli.io"], ids=["the-options", "the-command"])
+def test_ctrl_c_inside_a_string_exec_still_exits_130_under_python_m(tmp_path, module):
+    """A Ctrl-C that lands in a string ``exec`` while a module loads (a dataclass being built):
+    CPython marks it unhandled although it is caught, and ``python -m`` then died by SIGINT (-2)
+    after the one line (4 of 40 real Ctrl-Cs 0.1 to 0.35 s after the start). The interrupt is
+    raised by a string exec inside the import of ``module``, from a sitecustomize, so that the
+    command runs as ``python -m sehb_cli``."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(
+        "import sys\n"
+        "class Finder:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        f"        if name == {module!r}:\n"
+        "            exec('raise KeyboardInterrupt', {})\n"
+        "sys.meta_path.insert(0, Finder())\n",
+        encoding="utf-8",
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    proc = subprocess.run(
+        [sys.executable, "-m", "sehb_cli", "size"], capture_output=True, text=True, timeout=60, env=env
+    )
+    assert (proc.returncode, proc.stderr) == (130, "error: interrupted (Ctrl-C)\n")
+
+
 @pytest.mark.parametrize(
     "args, code",
     [
