@@ -76,7 +76,7 @@ class Commands(TyperGroup):
         json_out = "--json" in argv
         token = JSON_ERRORS.set(json_out)
         code: int
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), LostInterrupts() as lost:
             warnings.simplefilter("ignore", RuntimeWarning)
             try:
                 code = super().main(argv, prog_name, complete_var, standalone_mode=False, **extra) or 0
@@ -98,6 +98,8 @@ class Commands(TyperGroup):
             finally:
                 JSON_ERRORS.reset(token)
                 compile_report()
+            if lost.interrupt is not None and code != ExitCode.INTERRUPTED:  # stderr only: the
+                code = emit(Interrupted(interrupted_by(lost.interrupt)), False)  # report is whole
         if code == ExitCode.INTERRUPTED:
             forget_caught_interrupt()
         if standalone_mode:
@@ -119,6 +121,32 @@ class Commands(TyperGroup):
             return super().invoke(ctx)
         except KeyboardInterrupt as exc:
             raise Interrupted(interrupted_by(exc)) from None
+
+
+class LostInterrupts:
+    """While a command runs: a Ctrl-C or SIGTERM whose KeyboardInterrupt is raised where Python
+    cannot pass it on (a ``__del__`` or a weakref callback, run by the garbage collector at any
+    line) is kept instead of printed ("Exception ignored in ..."), so that the command, which ran
+    on, still ends as interrupted (one line, exit 130) rather than with its own exit code. Other
+    unraisable exceptions go to the hook that was there before."""
+
+    def __init__(self) -> None:
+        self.interrupt: KeyboardInterrupt | None = None
+        self._previous: Any = None
+
+    def __enter__(self) -> "LostInterrupts":
+        self._previous = sys.unraisablehook
+        sys.unraisablehook = self._hook
+        return self
+
+    def _hook(self, unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            self.interrupt = self.interrupt or unraisable.exc_value
+        else:
+            self._previous(unraisable)
+
+    def __exit__(self, *exc: Any) -> None:
+        sys.unraisablehook = self._previous
 
 
 def _usage_error(exc: Any, argv: list[str], json_out: bool) -> int:
@@ -220,7 +248,9 @@ def forget_caught_interrupt() -> None:
 
 def main() -> None:
     """Console-script entry point: every error is reported by :class:`Commands` in one line with
-    its exit code (never a traceback)."""
+    its exit code (never a traceback). Once the command has answered, a SIGTERM is ignored: the
+    process is ending with the command's code (Python's teardown would restore the default
+    action, and a `kill` in it ended the process by SIGTERM, 143 in a shell)."""
     try:
         signal.signal(signal.SIGTERM, _terminate)
         app(standalone_mode=True)
@@ -228,3 +258,5 @@ def main() -> None:
         typer.echo(f"error: {interrupted_by(exc)}", err=True)
         forget_caught_interrupt()
         sys.exit(130)
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)

@@ -211,7 +211,9 @@ def test_no_command_gives_the_help_and_says_why_it_exits_2():
     assert result.exit_code == ExitCode.BAD_INPUT
     assert "check-stability" in result.stderr
     errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
-    assert errors == ["error: no command given; expected one of the commands listed above, such as 'sehb size'"]
+    assert errors == [
+        "error: no command given; expected one of the commands listed above, such as 'sehb size'"
+    ]
 
 
 def test_a_sweep_above_the_limit_needs_yes():
@@ -839,6 +841,56 @@ def test_ctrl_c_while_the_command_line_loads_is_one_line(module):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 130, (proc.returncode, proc.stderr)
     assert proc.stderr == "error: interrupted (Ctrl-C)\n", proc.stderr
+
+
+@pytest.mark.parametrize("interrupt", [KeyboardInterrupt, "Terminated"], ids=["ctrl-c", "sigterm"])
+def test_an_interrupt_lost_in_a_finaliser_still_ends_the_command_as_interrupted(monkeypatch, interrupt):
+    """A Ctrl-C or SIGTERM that lands in a ``__del__`` (the garbage collector runs them at any
+    line) cannot be raised on: Python printed "Exception ignored in ... Terminated" and the command
+    ran on to exit 0 (a `kill` 4 s into `sehb stop --jobs 2`, in the replay). Now one line, exit 130."""
+    import gc
+
+    from sehb_cli import sizing
+    from sehb_cli.errors import Terminated
+
+    error = Terminated if interrupt == "Terminated" else interrupt
+    real = sizing.size
+
+    class Finaliser:
+        def __del__(self):
+            raise error
+
+    def size(*args, **kwargs):
+        Finaliser()
+        gc.collect()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sizing, "size", size)
+    result = invoke("size", METRO)
+    assert result.exit_code == ExitCode.INTERRUPTED
+    assert "Exception ignored" not in result.stderr
+    one_error_line(result, "interrupted (SIGTERM)" if interrupt == "Terminated" else "interrupted (Ctrl-C)")
+
+
+def test_a_sigterm_after_the_answer_leaves_the_commands_exit_code(tmp_path):
+    """A `kill` while the interpreter tears down, the report complete: the command's code stands
+    (was: "Exception ignored in atexit callback ... Terminated" from the handler, or, later in the
+    teardown, death by SIGTERM, 143 in a shell). The SIGTERM is sent from the last exit handler."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(
+        "import atexit, os, signal, time\n"
+        "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGTERM), time.sleep(0.2)))\n",
+        encoding="utf-8",
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    command = [sys.executable, "-m", "sehb_cli", "size", str(METRO)]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=60, env=env)
+    assert (proc.returncode, proc.stderr) == (0, "")
+    assert "all" in proc.stdout.splitlines()[-1]
 
 
 @pytest.mark.parametrize("module", ["typer._adapters", "sehb_cli.io"], ids=["the-options", "the-command"])

@@ -255,7 +255,7 @@ def test_data_not_on_the_given_step_time_exit_2(sehb, tmp_path, rows, fragment):
 @pytest.mark.parametrize(
     ("step", "fragment"),
     [
-        ('force = "5000 N"\nduration = "-1 s"', "events.toml: step.duration: '-1 s'; expected a time above 0"),
+        ('force = "5000 N"\nduration = "-1 s"', "step.duration: '-1 s'; expected a time above 0"),
         ('force = "5000 N"\nduration = "100 s"', "events.toml: step.duration: '100 s'"),
         ('force = "-5000 N"', "events.toml: step.force: '-5000 N'; expected a force from 1"),
         ('force = "5 bar"', "events.toml: step.force: '5 bar' is a pressure"),

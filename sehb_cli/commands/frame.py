@@ -74,8 +74,11 @@ def fail(error: SehbError, source: str | None = None) -> typer.Exit:
     with its own file ("events.toml: step.force: ...", a data file) is not."""
     text = str(error)
     own_file = re.match(r"\S+\.(?:toml|csv|json):", text)
-    if source is not None and not text.startswith(source) and not own_file and re.match(
-        r"[a-z_]+\.[a-z_]+[ :]", text
+    if (
+        source is not None
+        and not text.startswith(source)
+        and not own_file
+        and re.match(r"[a-z_]+\.[a-z_]+[ :]", text)
     ):
         error = type(error)(f"{source}: {text}", field=error.field, source=source)
     return typer.Exit(emit(error, JSON_ERRORS.get()))
