@@ -142,3 +142,20 @@ def test_supporting_piston_on_its_end_stop_is_named(sehb, write):
     assert "end stop" in checks["braking_force"]["description"]
     assert doc["metrics"]["final_braking_force"] > 1.5 * 5000.0
     assert "overshoot" in doc["metrics"] and "overshoot_braking" in doc["metrics"]
+
+
+def test_an_explicit_method_says_it_takes_minutes(monkeypatch):
+    """`--method dopri5` ran 3 minutes for 0.3 s without a word (the replay); now a line on stderr
+    says so before the integration starts (the integration itself is stubbed here)."""
+    from sehb_cli import simulate
+    from sehb_cli.errors import IntegrationError
+
+    def stub(*args, **kwargs):
+        raise IntegrationError("stub: not integrated")
+
+    monkeypatch.setattr(simulate, "step_response", stub)
+    result = CliRunner().invoke(app, ["simulate", "--method", "dopri5"])
+    assert result.exit_code == ExitCode.INTEGRATION_FAILED
+    assert "simulate: dopri5 is explicit" in result.stderr and "takes minutes" in result.stderr
+    rodas = CliRunner().invoke(app, ["simulate"])
+    assert "explicit" not in rodas.stderr

@@ -95,6 +95,11 @@ def simulate(
             max_step=math.inf if max_step is None else f.required(max_step, "s", "--max-step"),
             valve_open=valve_open,
         )
+        if method == "dopri5":  # 3 min for 0.3 s on 2 loaded cores, and not a word of it before
+            frame.progress("simulate")(
+                "dopri5 is explicit: the stiff brake holds it to steps of a few microseconds, so a step "
+                "response takes minutes (rodas4, the default, takes seconds)"
+            )
         response = step_response(design, options)
         response.notices.append(design.initial_state)
         if csv is not None:
