@@ -37,8 +37,18 @@ try:  # Ctrl-C while the command line's own imports load (a second or so): one l
         tune,
     )
     from sehb_cli.commands.frame import JSON_ERRORS, compile_report, emit
-    from sehb_cli.errors import ExitCode, Interrupted, SehbError, Terminated, interrupted_by, unexpected
-except KeyboardInterrupt:  # pragma: no cover - driven by a subprocess test
+    from sehb_cli.errors import (
+        ExitCode,
+        Interrupted,
+        SehbError,
+        Terminated,
+        interrupt_in,
+        interrupted_by,
+        unexpected,
+    )
+except (KeyboardInterrupt, RuntimeError) as exc:  # pragma: no cover - driven by a subprocess test
+    if not isinstance(exc, KeyboardInterrupt) and not isinstance(exc.__cause__, KeyboardInterrupt):
+        raise  # a RuntimeError that is no interrupt (Python 3.11 wraps one raised in __set_name__)
     sys.stderr.write("error: interrupted (Ctrl-C)\n")
     exec("pass", {})  # see forget_caught_interrupt
     raise SystemExit(130) from None
@@ -94,7 +104,9 @@ class Commands(TyperGroup):
             except SehbError as exc:
                 code = emit(exc, json_out)
             except Exception as exc:  # noqa: BLE001 - the last line of defence
-                code = emit(unexpected(exc), json_out)
+                interrupt = interrupt_in(exc)  # a Ctrl-C Python 3.11 wrapped in a RuntimeError
+                error = Interrupted(interrupted_by(interrupt)) if interrupt else unexpected(exc)
+                code = emit(error, json_out)
             finally:
                 JSON_ERRORS.reset(token)
                 compile_report()

@@ -81,6 +81,19 @@ def interrupted_by(error: BaseException) -> str:
     return "interrupted (SIGTERM)" if isinstance(error, Terminated) else "interrupted (Ctrl-C)"
 
 
+def interrupt_in(error: BaseException | None) -> KeyboardInterrupt | None:
+    """The interrupt an exception stands for, if any: a Ctrl-C that lands while a class is being
+    built (in a descriptor's ``__set_name__``, as a module loads) reaches the caller in Python 3.11
+    as ``RuntimeError("Error calling __set_name__ ...")`` caused by the KeyboardInterrupt."""
+    seen: set[int] = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return error
+        seen.add(id(error))
+        error = error.__cause__ or error.__context__
+    return None
+
+
 class IntegrationError(SehbError, RuntimeError):
     """A numerical integration failed."""
 

@@ -872,6 +872,39 @@ def test_an_interrupt_lost_in_a_finaliser_still_ends_the_command_as_interrupted(
     one_error_line(result, "interrupted (SIGTERM)" if interrupt == "Terminated" else "interrupted (Ctrl-C)")
 
 
+@pytest.mark.parametrize(
+    "module",
+    ["typer", "typer._adapters", "sehb_cli.io"],
+    ids=["the-command-line", "the-options", "the-command"],
+)
+def test_ctrl_c_while_a_class_is_built_is_an_interrupt_not_an_internal_error(tmp_path, module):
+    """A Ctrl-C inside a descriptor's ``__set_name__`` while a module loads reaches us in Python
+    3.11 as a RuntimeError caused by the KeyboardInterrupt: it was exit 4, "internal error ...
+    Error calling __set_name__ on 'cached_property' instance" (the replay, a Ctrl-C 0.3 s into
+    `sehb sweep`). Raised here inside the import of ``module``, from a sitecustomize."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(
+        "import sys\n"
+        "class Interrupting:\n"
+        "    def __set_name__(self, owner, name):\n"
+        "        raise KeyboardInterrupt\n"
+        "class Finder:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        f"        if name == {module!r}:\n"
+        "            type('Built', (), {'field': Interrupting()})\n"
+        "sys.meta_path.insert(0, Finder())\n",
+        encoding="utf-8",
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    command = [sys.executable, "-m", "sehb_cli", "size"]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=60, env=env, cwd=tmp_path)
+    assert (proc.returncode, proc.stderr) == (130, "error: interrupted (Ctrl-C)\n")
+
+
 def test_a_sigterm_after_the_answer_leaves_the_commands_exit_code(tmp_path):
     """A `kill` while the interpreter tears down, the report complete: the command's code stands
     (was: "Exception ignored in atexit callback ... Terminated" from the handler, or, later in the
