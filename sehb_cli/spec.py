@@ -773,11 +773,11 @@ class Thermal(Section):
     )
     emissivity: Ratio = Field(ge=0, le=1, description="Emissivity of the disc surface eps [-]")
     radiation_area: Area = Field(ge=0, le=100, description="Radiating area A_rad [m^2]")
-    ambient_temperature: Temperature = Field(
-        gt=0, le=400, description="Temperature of the air and surroundings [K]"
-    )
+    ambient_temperature: Temperature = Field(  # 200 K: -73 degC, below EN 50125-1's coldest class
+        ge=200, le=400, description="Temperature of the air and surroundings [K]"
+    )  # (-40 degC), and so refuses a bare 20 meant in degC (20 K; a bare number is kelvin)
     initial_temperature: Temperature = Field(
-        gt=0, le=1500, description="Disc temperature at the first brake command (sehb stop, sehb duty) [K]"
+        ge=200, le=1500, description="Disc temperature at the first brake command (sehb stop, sehb duty) [K]"
     )
     heat_partition: Ratio | None = Field(
         default=None,

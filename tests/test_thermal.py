@@ -275,12 +275,18 @@ def test_thermal_spec_defaults_and_units(write):
         ('[thermal]\ndisc_mass = "-3 kg"\n', "thermal.disc_mass"),
         ('[thermal]\nambient_temperature = "3 m"\n', "thermal.ambient_temperature"),
         ('[thermal]\nring_inner_diameter = "700 mm"\n', "ring_inner_diameter"),
+        # a bare 20 meant in degC is 20 K: refused (200 to 400 K), it ran a duty at -253 degC
+        ("[thermal]\nambient_temperature = 20\n", "thermal.ambient_temperature: 20 K is outside"),
+        ("[thermal]\ninitial_temperature = 20\n", "thermal.initial_temperature: 20 K is outside"),
+        ('[thermal]\ninitial_temperature = "-74 degC"\n', "200 to 1500 K"),
         ("[duty]\nstop = 3\n", "duty.stop"),
         ('[friction]\nfade_rate = "-1 1/K"\n', "friction.fade_rate"),
     ],
 )
 def test_bad_thermal_fields_name_the_field(write, section, message):
     from conftest import minimal_spec
+
+    assert load_spec(write(minimal_spec() + '\n[thermal]\nambient_temperature = "-73 degC"\n', "cold.toml"))
 
     with pytest.raises(SpecError, match=message):
         load_spec(write(minimal_spec() + "\n" + section))
