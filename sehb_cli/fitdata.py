@@ -340,6 +340,12 @@ def read_events(path: Path) -> EventsFile:
         dt = _quantity(tol, "s", where)
         if not (t >= 0 and dt > 0):
             raise SpecError(f"{where}: '{value}'; expected a time >= 0 and a tolerance > 0", source=name)
+        if t > T_END_MAX:  # beyond the longest step a fit simulates: a unit slip, never reachable
+            raise SpecError(
+                f"{where}: '{value}' ({t:.4g} s after the step); expected a time up to {T_END_MAX:g} s, "
+                "the longest step a fit simulates, such as '60 ms +- 10 ms'",
+                source=name,
+            )
         out.events.append(EventTarget(key, t, dt, source=name))
     for key, value in _table(raw, "limits", name).items():
         where = f"{name}: limits.{key}"

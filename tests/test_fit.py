@@ -272,6 +272,18 @@ def test_a_step_in_an_events_file_is_named_as_written(sehb, write, step, fragmen
     assert "--t-end" not in r.err and "--step" not in r.err and "prototype" not in r.err
 
 
+def test_an_event_beyond_the_longest_step_is_refused(sehb, write):
+    """An event at 1e9 s after the step ran three starts to a cost of 5e21 and exit 1."""
+    path = write('[step]\nforce = "5000 N"\n[events]\ncontact = "1e9 s +- 10 ms"\n', "events.toml")
+    r = sehb("fit", "--data", path, "--param", "valve.nominal_flow")
+    assert r.code == 2
+    lines = r.err.strip().splitlines()
+    assert lines == [
+        f"error: {path}: events.contact: '1e9 s +- 10 ms' (1e+09 s after the step); expected a time up "
+        "to 10 s, the longest step a fit simulates, such as '60 ms +- 10 ms'"
+    ]
+
+
 def test_bad_events_file_exit_2(sehb, write):
     path = write('[events]\ncontact = "60 ms"\n', "events.toml")
     r = sehb("fit", "--data", path, "--step", "5000N", "--param", "valve.damping")
