@@ -231,6 +231,11 @@ def validate(raw: dict[str, Any], source: str) -> Spec:
     """Validate a raw spec dict; every problem becomes one line of a SpecError."""
     missing = [name for name in REQUIRED_SECTIONS if name not in raw]
     unknown = [name for name in raw if name not in SECTIONS and name not in ("design", "calibration")]
+    other = _other_kind(raw)
+    if other is not None:  # one line, not one a table
+        raise SpecError(
+            f"{source}: {other}, not a vehicle spec (start from {MINIMAL_EXAMPLE})", source=source
+        )
     lines = []
     # a misspelt header of a required section ([vehicel]): one line, the misspelling's, that says so
     for name in unknown:
@@ -261,6 +266,18 @@ def validate(raw: dict[str, Any], source: str) -> Spec:
             field=".".join(str(part) for part in first) or None,
             source=source,
         ) from None
+
+
+def _other_kind(raw: dict[str, Any]) -> str | None:
+    """What a TOML given as a vehicle spec is instead, by its tables: a train file of ``sehb
+    train`` (a [train] table), an events file of ``sehb fit --data`` (its tables and none of a
+    spec's required sections); None when neither."""
+    if isinstance(raw.get("train"), dict):
+        return "a train file ([train], [[vehicles]]) for sehb train"
+    if {"events", "limits", "step"} & set(raw) and not set(REQUIRED_SECTIONS) & set(raw):
+        tables = ", ".join(f"[{name}]" for name in raw if name in ("step", "events", "limits", "fit"))
+        return f"an events file ({tables}) for sehb fit --data"
+    return None
 
 
 MINIMAL_EXAMPLE = "examples/metro-car-minimal.toml"

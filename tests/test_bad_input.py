@@ -205,6 +205,37 @@ def test_bad_options_exit_2_in_one_line_at_once(args, fragments):
     assert time.perf_counter() - start < 10  # refused up front, not after a simulation
 
 
+@pytest.mark.parametrize(
+    ("command", "name", "kind"),
+    [
+        ("size", "metro-train.toml", "a train file ([train], [[vehicles]]) for sehb train"),
+        (
+            "check",
+            "fig10-events.toml",
+            "an events file ([step], [events], [limits], [fit]) for sehb fit --data",
+        ),
+        ("simulate", "fig10-events.toml", "an events file"),
+    ],
+)
+def test_a_file_of_another_command_is_named_in_one_line(command, name, kind):
+    """A train file or fit's events file given where a vehicle spec goes: one line that says what
+    it is (was: three to five lines, one per table, "unknown section ... did you mean 'vehicle'")."""
+    path = PROTOTYPE.parents[1] / "examples" / name
+    result = invoke(command, path)
+    assert result.exit_code == ExitCode.BAD_INPUT
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error: ")]
+    assert len(errors) == 1 and f"{path}: {kind}" in errors[0] and "not a vehicle spec" in errors[0], errors
+
+
+def test_a_train_file_as_a_vehicle_of_a_train_is_one_line(write):
+    path = write(
+        '[train]\nspeed = "100 km/h"\n[[vehicles]]\nsehb = "t.toml"\nlength = "20 m"\naxles = 4\n', "t.toml"
+    )
+    result = invoke("train", path)
+    assert result.exit_code == ExitCode.BAD_INPUT
+    one_error_line(result, "a train file", "not a vehicle spec")
+
+
 def test_no_command_gives_the_help_and_says_why_it_exits_2():
     """`sehb` alone: the commands listed, then one error line (was: the help and exit 2 unsaid)."""
     result = invoke()
