@@ -162,7 +162,7 @@ def parse_variation(text: str) -> Variation:
         raise SpecError(f"--vary {name}: standard deviation {parts[1]}; expected a positive value")
     if kind == "uniform" and not args[1] > args[0]:
         raise SpecError(f"--vary {name}: uniform({inner}); expected low < high")
-    if kind == "triangular" and not args[0] <= args[1] <= args[2] and args[0] < args[2]:
+    if kind == "triangular" and not (args[0] <= args[1] <= args[2] and args[0] < args[2]):
         raise SpecError(f"--vary {name}: triangular({inner}); expected low <= mode <= high, low < high")
     return Variation(name, kind, args, text.strip())
 

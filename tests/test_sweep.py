@@ -48,6 +48,10 @@ def test_variations_are_read_in_the_fields_units(text, kind, args):
         ("mu=grid(0.3, 0.4, 2.5)", "whole number"),
         ("mu=normal(0.35, 0)", "standard deviation"),
         ("mu=lognormal(0.35, 0.9)", "factor"),
+        # low above the mode passed the check (its `not` bound only the first test) and numpy
+        # refused it inside the draw: exit 4, "ValueError: left > mode"
+        ("mu=triangular(0.45, 0.3, 0.4)", "expected low <= mode <= high"),
+        ("mu=triangular(0.3, 0.45, 0.4)", "expected low <= mode <= high"),
     ],
 )
 def test_bad_variations_name_the_problem(text, message):
@@ -270,3 +274,11 @@ def test_an_abandoned_pool_leaves_nothing_for_the_exit_to_wake():
     assert manager in cfp._threads_wakeups
     abandon(pool)
     assert manager not in cfp._threads_wakeups
+
+
+def test_a_sweep_of_one_sample_reports_it_as_its_own_median(sehb):
+    """One sample supports no quantile (the median needs two by the rule of the tails): the
+    report's median column raised KeyError '0.5', exit 4. Now the sample itself, exit 0."""
+    run = sehb("sweep", "--vary", "mu=values(0.3)", "--jobs", "1", "--t-end", "0.3 s")
+    assert run.code in (0, 1) and "Traceback" not in run.err and "internal error" not in run.err
+    assert "1 samples of simulate" in run.out and "median" in run.out

@@ -88,7 +88,7 @@ def render_sweep(console: Console, result, source: str) -> None:
         tail_values = [summary.quantiles[f"{(1 - q if high else q):g}"] for q in shown_tails]
         cells = [
             _sweep_number(best, unit, name),
-            _sweep_number(summary.quantiles["0.5"], unit, name),
+            _sweep_number(summary.quantiles.get("0.5", summary.minimum), unit, name),  # 1 sample: itself
             *(_sweep_number(v, unit, name) for v in tail_values),
             _sweep_number(worst_value, unit, name),
             _sweep_number(summary.mean, unit, name) if summary.mean is not None else "-",
