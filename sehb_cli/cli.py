@@ -4,12 +4,13 @@ Each command lives in its own module of :mod:`sehb_cli.commands` (options, one e
 view); this module holds what they share at the outermost edge: every error ends in one
 ``error:`` line and a documented exit code, never a traceback."""
 
-import signal
 import sys
-import warnings
-from typing import Annotated, Any
 
 try:  # Ctrl-C while the command line's own imports load (a second or so): one line, exit 130
+    import signal
+    import warnings
+    from typing import Annotated, Any
+
     import typer
     from typer.core import TyperGroup
 
@@ -36,9 +37,20 @@ try:  # Ctrl-C while the command line's own imports load (a second or so): one l
         tune,
     )
     from sehb_cli.commands.frame import JSON_ERRORS, compile_report, emit
-    from sehb_cli.errors import ExitCode, Interrupted, SehbError, Terminated, interrupted_by, unexpected
-except KeyboardInterrupt:  # pragma: no cover - driven by a subprocess test
+    from sehb_cli.errors import (
+        ExitCode,
+        Interrupted,
+        SehbError,
+        Terminated,
+        interrupt_in,
+        interrupted_by,
+        unexpected,
+    )
+except (KeyboardInterrupt, RuntimeError) as exc:  # pragma: no cover - driven by a subprocess test
+    if not isinstance(exc, KeyboardInterrupt) and not isinstance(exc.__cause__, KeyboardInterrupt):
+        raise  # a RuntimeError that is no interrupt (Python 3.11 wraps one raised in __set_name__)
     sys.stderr.write("error: interrupted (Ctrl-C)\n")
+    exec("pass", {})  # see forget_caught_interrupt
     raise SystemExit(130) from None
 
 # The engine modules (numpy, scipy, pydantic, pint behind them) are imported inside the commands,
@@ -74,13 +86,17 @@ class Commands(TyperGroup):
         json_out = "--json" in argv
         token = JSON_ERRORS.set(json_out)
         code: int
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), LostInterrupts() as lost:
             warnings.simplefilter("ignore", RuntimeWarning)
             try:
                 code = super().main(argv, prog_name, complete_var, standalone_mode=False, **extra) or 0
-            except click_errors.NoArgsIsHelpError as exc:
+            except click_errors.NoArgsIsHelpError as exc:  # `sehb` alone: the help, then why exit 2
                 exc.show()
-                code = exc.exit_code
+                error = SehbError(
+                    "no command given; expected one of the commands listed above, such as 'sehb size'"
+                )
+                error.exit_code = ExitCode.BAD_INPUT
+                code = emit(error, json_out)
             except click_errors.ClickException as exc:
                 code = _usage_error(exc, argv, json_out)
             except typer.Abort as exc:  # click's word for an interrupt it caught
@@ -88,10 +104,16 @@ class Commands(TyperGroup):
             except SehbError as exc:
                 code = emit(exc, json_out)
             except Exception as exc:  # noqa: BLE001 - the last line of defence
-                code = emit(unexpected(exc), json_out)
+                interrupt = interrupt_in(exc)  # a Ctrl-C Python 3.11 wrapped in a RuntimeError
+                error = Interrupted(interrupted_by(interrupt)) if interrupt else unexpected(exc)
+                code = emit(error, json_out)
             finally:
                 JSON_ERRORS.reset(token)
                 compile_report()
+            if lost.interrupt is not None and code != ExitCode.INTERRUPTED:  # stderr only: the
+                code = emit(Interrupted(interrupted_by(lost.interrupt)), False)  # report is whole
+        if code == ExitCode.INTERRUPTED:
+            forget_caught_interrupt()
         if standalone_mode:
             sys.exit(code)
         return code
@@ -111,6 +133,32 @@ class Commands(TyperGroup):
             return super().invoke(ctx)
         except KeyboardInterrupt as exc:
             raise Interrupted(interrupted_by(exc)) from None
+
+
+class LostInterrupts:
+    """While a command runs: a Ctrl-C or SIGTERM whose KeyboardInterrupt is raised where Python
+    cannot pass it on (a ``__del__`` or a weakref callback, run by the garbage collector at any
+    line) is kept instead of printed ("Exception ignored in ..."), so that the command, which ran
+    on, still ends as interrupted (one line, exit 130) rather than with its own exit code. Other
+    unraisable exceptions go to the hook that was there before."""
+
+    def __init__(self) -> None:
+        self.interrupt: KeyboardInterrupt | None = None
+        self._previous: Any = None
+
+    def __enter__(self) -> "LostInterrupts":
+        self._previous = sys.unraisablehook
+        sys.unraisablehook = self._hook
+        return self
+
+    def _hook(self, unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            self.interrupt = self.interrupt or unraisable.exc_value
+        else:
+            self._previous(unraisable)
+
+    def __exit__(self, *exc: Any) -> None:
+        sys.unraisablehook = self._previous
 
 
 def _usage_error(exc: Any, argv: list[str], json_out: bool) -> int:
@@ -200,12 +248,27 @@ def _terminate(signum: int, frame: Any) -> None:
     raise Terminated
 
 
+def forget_caught_interrupt() -> None:
+    """Let exit 130 stand after an interrupt that was caught. CPython marks a KeyboardInterrupt
+    that ends a string ``exec`` (dataclasses and namedtuples build their methods so while a module
+    loads) as unhandled even when a caller catches it, and under ``python -m`` it then ends the
+    process by SIGINT (-2) whatever code it exits with (script files and ``-c`` do not check the
+    mark). Each string ``exec`` clears the mark as it starts, so one that ends normally removes it;
+    it runs only after an interrupt was caught, so it hides no real one."""
+    exec("pass", {})
+
+
 def main() -> None:
     """Console-script entry point: every error is reported by :class:`Commands` in one line with
-    its exit code (never a traceback)."""
+    its exit code (never a traceback). Once the command has answered, a SIGTERM is ignored: the
+    process is ending with the command's code (Python's teardown would restore the default
+    action, and a `kill` in it ended the process by SIGTERM, 143 in a shell)."""
     try:
         signal.signal(signal.SIGTERM, _terminate)
         app(standalone_mode=True)
     except KeyboardInterrupt as exc:
         typer.echo(f"error: {interrupted_by(exc)}", err=True)
+        forget_caught_interrupt()
         sys.exit(130)
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)

@@ -205,11 +205,64 @@ def test_bad_options_exit_2_in_one_line_at_once(args, fragments):
     assert time.perf_counter() - start < 10  # refused up front, not after a simulation
 
 
+@pytest.mark.parametrize(
+    ("command", "name", "kind"),
+    [
+        ("size", "metro-train.toml", "a train file ([train], [[vehicles]]) for sehb train"),
+        (
+            "check",
+            "fig10-events.toml",
+            "an events file ([step], [events], [limits], [fit]) for sehb fit --data",
+        ),
+        ("simulate", "fig10-events.toml", "an events file"),
+    ],
+)
+def test_a_file_of_another_command_is_named_in_one_line(command, name, kind):
+    """A train file or fit's events file given where a vehicle spec goes: one line that says what
+    it is (was: three to five lines, one per table, "unknown section ... did you mean 'vehicle'")."""
+    path = PROTOTYPE.parents[1] / "examples" / name
+    result = invoke(command, path)
+    assert result.exit_code == ExitCode.BAD_INPUT
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error: ")]
+    assert len(errors) == 1 and f"{path}: {kind}" in errors[0] and "not a vehicle spec" in errors[0], errors
+
+
+def test_a_train_file_as_a_vehicle_of_a_train_is_one_line(write):
+    path = write(
+        '[train]\nspeed = "100 km/h"\n[[vehicles]]\nsehb = "t.toml"\nlength = "20 m"\naxles = 4\n', "t.toml"
+    )
+    result = invoke("train", path)
+    assert result.exit_code == ExitCode.BAD_INPUT
+    one_error_line(result, "a train file", "not a vehicle spec")
+
+
+def test_no_command_gives_the_help_and_says_why_it_exits_2():
+    """`sehb` alone: the commands listed, then one error line (was: the help and exit 2 unsaid)."""
+    result = invoke()
+    assert result.exit_code == ExitCode.BAD_INPUT
+    assert "check-stability" in result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
+    assert errors == [
+        "error: no command given; expected one of the commands listed above, such as 'sehb size'"
+    ]
+
+
 def test_a_sweep_above_the_limit_needs_yes():
     result = invoke("sweep", "--vary", "mu=grid(0.3, 0.45, 1000000)", "--jobs", "2")
     assert result.exit_code == ExitCode.BAD_INPUT
     line = one_error_line(result, "1,000,000 samples of simulate", "--yes")
     assert re.search(r"about [\d.]+ h on 2 processes", line), line
+
+
+def test_a_sweep_of_too_many_draws_names_samples_before_drawing_them():
+    """The count is the option's (--samples, not --vary) and is refused before 1e9 samples are
+    drawn (was: drawn first, gigabytes and seconds, then refused as --vary)."""
+    start = time.perf_counter()
+    result = invoke("sweep", "--vary", "mu=uniform(0.3, 0.45)", "--samples", "1000000000", "--jobs", "1")
+    assert result.exit_code == ExitCode.BAD_INPUT
+    line = one_error_line(result, "--samples: 1,000,000,000 samples of simulate", "--yes")
+    assert line.startswith("error: --samples:")
+    assert time.perf_counter() - start < 2
 
 
 def test_the_sweep_estimate_scales_with_samples_and_workers():
@@ -821,6 +874,117 @@ def test_ctrl_c_while_the_command_line_loads_is_one_line(module):
     assert proc.stderr == "error: interrupted (Ctrl-C)\n", proc.stderr
 
 
+@pytest.mark.parametrize("interrupt", [KeyboardInterrupt, "Terminated"], ids=["ctrl-c", "sigterm"])
+def test_an_interrupt_lost_in_a_finaliser_still_ends_the_command_as_interrupted(monkeypatch, interrupt):
+    """A Ctrl-C or SIGTERM that lands in a ``__del__`` (the garbage collector runs them at any
+    line) cannot be raised on: Python printed "Exception ignored in ... Terminated" and the command
+    ran on to exit 0 (a `kill` 4 s into `sehb stop --jobs 2`, in the replay). Now one line, exit 130."""
+    import gc
+
+    from sehb_cli import sizing
+    from sehb_cli.errors import Terminated
+
+    error = Terminated if interrupt == "Terminated" else interrupt
+    real = sizing.size
+
+    class Finaliser:
+        def __del__(self):
+            raise error
+
+    def size(*args, **kwargs):
+        Finaliser()
+        gc.collect()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sizing, "size", size)
+    result = invoke("size", METRO)
+    assert result.exit_code == ExitCode.INTERRUPTED
+    assert "Exception ignored" not in result.stderr
+    one_error_line(result, "interrupted (SIGTERM)" if interrupt == "Terminated" else "interrupted (Ctrl-C)")
+
+
+@pytest.mark.parametrize(
+    "module",
+    ["typer", "typer._adapters", "sehb_cli.io"],
+    ids=["the-command-line", "the-options", "the-command"],
+)
+def test_ctrl_c_while_a_class_is_built_is_an_interrupt_not_an_internal_error(tmp_path, module):
+    """A Ctrl-C inside a descriptor's ``__set_name__`` while a module loads reaches us in Python
+    3.11 as a RuntimeError caused by the KeyboardInterrupt: it was exit 4, "internal error ...
+    Error calling __set_name__ on 'cached_property' instance" (the replay, a Ctrl-C 0.3 s into
+    `sehb sweep`). Raised here inside the import of ``module``, from a sitecustomize."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(
+        "import sys\n"
+        "class Interrupting:\n"
+        "    def __set_name__(self, owner, name):\n"
+        "        raise KeyboardInterrupt\n"
+        "class Finder:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        f"        if name == {module!r}:\n"
+        "            type('Built', (), {'field': Interrupting()})\n"
+        "sys.meta_path.insert(0, Finder())\n",
+        encoding="utf-8",
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    command = [sys.executable, "-m", "sehb_cli", "size"]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=60, env=env, cwd=tmp_path)
+    assert (proc.returncode, proc.stderr) == (130, "error: interrupted (Ctrl-C)\n")
+
+
+def test_a_sigterm_after_the_answer_leaves_the_commands_exit_code(tmp_path):
+    """A `kill` while the interpreter tears down, the report complete: the command's code stands
+    (was: "Exception ignored in atexit callback ... Terminated" from the handler, or, later in the
+    teardown, death by SIGTERM, 143 in a shell). The SIGTERM is sent from the last exit handler."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(
+        "import atexit, os, signal, time\n"
+        "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGTERM), time.sleep(0.2)))\n",
+        encoding="utf-8",
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    command = [sys.executable, "-m", "sehb_cli", "size", str(METRO)]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=60, env=env)
+    assert (proc.returncode, proc.stderr) == (0, "")
+    assert "all" in proc.stdout.splitlines()[-1]
+
+
+@pytest.mark.parametrize("module", ["typer._adapters", "sehb_cli.io"], ids=["the-options", "the-command"])
+def test_ctrl_c_inside_a_string_exec_still_exits_130_under_python_m(tmp_path, module):
+    """A Ctrl-C that lands in a string ``exec`` while a module loads (a dataclass being built):
+    CPython marks it unhandled although it is caught, and ``python -m`` then died by SIGINT (-2)
+    after the one line (4 of 40 real Ctrl-Cs 0.1 to 0.35 s after the start). The interrupt is
+    raised by a string exec inside the import of ``module``, from a sitecustomize, so that the
+    command runs as ``python -m sehb_cli``."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(
+        "import sys\n"
+        "class Finder:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        f"        if name == {module!r}:\n"
+        "            exec('raise KeyboardInterrupt', {})\n"
+        "sys.meta_path.insert(0, Finder())\n",
+        encoding="utf-8",
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    proc = subprocess.run(
+        [sys.executable, "-m", "sehb_cli", "size"], capture_output=True, text=True, timeout=60, env=env
+    )
+    assert (proc.returncode, proc.stderr) == (130, "error: interrupted (Ctrl-C)\n")
+
+
 @pytest.mark.parametrize(
     "args, code",
     [
@@ -881,6 +1045,29 @@ def test_a_dwell_option_beyond_a_day_is_refused():
     result = invoke("duty", "--dwell", "1e9 s")
     assert result.exit_code == ExitCode.BAD_INPUT
     one_error_line(result, "--dwell: 1e+09 s", "0 to 86400 s")
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["--drag-distance", "1e9 km"], "--drag-distance: a drag braking of 1e+09 km at 80 km/h lasts"),
+        (["--drag-speed", "0.001 km/h"], "--drag-speed: a drag braking of 10 km at 0.001 km/h lasts"),
+        (["--drag-distance", "2000 km", "--drag-speed", "80 km/h"], "--drag-distance: "),
+    ],
+)
+def test_a_drag_longer_than_a_day_is_refused(args, fragment):
+    """The drag is sampled: 1e9 km asked for 67 GB and ended in a MemoryError that named no option."""
+    result = invoke("duty", *args)
+    assert result.exit_code == ExitCode.BAD_INPUT
+    one_error_line(result, fragment, "at most 24 h")
+
+
+def test_a_drag_of_a_day_runs_the_plan():
+    from sehb_cli.duty import DutyOptions, plan
+    from sehb_cli.io import load_spec
+
+    spec = load_spec().spec
+    assert plan(spec, DutyOptions(drag_distance=86400 * 10.0, drag_speed=10.0)).drag_distance == 864e3
 
 
 @pytest.mark.parametrize("word", ["ton", "tons"])

@@ -252,6 +252,38 @@ def test_data_not_on_the_given_step_time_exit_2(sehb, tmp_path, rows, fragment):
     assert r.code == 2 and fragment in r.err, r.err
 
 
+@pytest.mark.parametrize(
+    ("step", "fragment"),
+    [
+        ('force = "5000 N"\nduration = "-1 s"', "step.duration: '-1 s'; expected a time above 0"),
+        ('force = "5000 N"\nduration = "100 s"', "events.toml: step.duration: '100 s'"),
+        ('force = "-5000 N"', "events.toml: step.force: '-5000 N'; expected a force from 1"),
+        ('force = "5 bar"', "events.toml: step.force: '5 bar' is a pressure"),
+    ],
+)
+def test_a_step_in_an_events_file_is_named_as_written(sehb, write, step, fragment):
+    """[step] duration and force are named as the file writes them (was: "--t-end: 0 s", an option
+    fit does not have, and "--step"), and not prefixed with the spec the fit starts from."""
+    path = write(f'[step]\n{step}\n[events]\ncontact = "60 ms +- 10 ms"\n', "events.toml")
+    r = sehb("fit", "--data", path, "--param", "valve.nominal_flow")
+    assert r.code == 2
+    lines = r.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: ") and fragment in lines[0], r.err
+    assert "--t-end" not in r.err and "--step" not in r.err and "prototype" not in r.err
+
+
+def test_an_event_beyond_the_longest_step_is_refused(sehb, write):
+    """An event at 1e9 s after the step ran three starts to a cost of 5e21 and exit 1."""
+    path = write('[step]\nforce = "5000 N"\n[events]\ncontact = "1e9 s +- 10 ms"\n', "events.toml")
+    r = sehb("fit", "--data", path, "--param", "valve.nominal_flow")
+    assert r.code == 2
+    lines = r.err.strip().splitlines()
+    assert lines == [
+        f"error: {path}: events.contact: '1e9 s +- 10 ms' (1e+09 s after the step); expected a time up "
+        "to 10 s, the longest step a fit simulates, such as '60 ms +- 10 ms'"
+    ]
+
+
 def test_bad_events_file_exit_2(sehb, write):
     path = write('[events]\ncontact = "60 ms"\n', "events.toml")
     r = sehb("fit", "--data", path, "--step", "5000N", "--param", "valve.damping")
