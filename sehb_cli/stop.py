@@ -894,6 +894,12 @@ def stop(spec: Spec | Design, options: StopOptions, jobs: int = 1) -> StopResult
     at_max = options.speed is None or abs(options.speed - s.spec.vehicle.max_speed) < 1e-9
     if not at_max:
         notices.append("stopping distance not checked: the requirement is from max speed")
+    if options.speed is not None and options.speed > s.spec.vehicle.max_speed * (1 + 1e-9):
+        notices.append(
+            f"a what-if beyond the design: {options.speed * 3.6:.0f} km/h is above vehicle.max_speed "
+            f"{s.spec.vehicle.max_speed * 3.6:.0f} km/h, for which the brake was sized (its energy, "
+            "heat and the longest stop of check-stability)"
+        )
     if not main.metrics["stopped"]:
         notices.append(f"the vehicle did not stop within {s.t_end:.0f} s")
     m = main.metrics

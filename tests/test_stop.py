@@ -309,3 +309,13 @@ def test_below_the_self_energisation_limit_the_hint_says_so(sehb):
     hint = flat.split("to pass hold_force:")[1].split("to pass")[0]
     assert "below the 0.137 the brake needs to self-energise" in hint
     assert "controller.gain lower" not in hint
+
+
+def test_a_stop_from_above_the_vehicle_s_max_speed_says_it_is_a_what_if(sehb):
+    from conftest import PROTOTYPE
+
+    run = sehb(
+        "stop", str(PROTOTYPE.parent / "metro-car.toml"), "--speed", "100 km/h", "--no-compare", "--json"
+    )
+    notices = " ".join(json.loads(run.out)["notices"])
+    assert "100 km/h is above vehicle.max_speed 80 km/h" in notices
