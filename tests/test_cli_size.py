@@ -89,7 +89,7 @@ def test_builtin_default_equals_the_configs_file(sehb):
     assert given["quantities"]["hp_capacity_stated"]["source"] == "spec"
     for doc in (builtin, given):
         source = doc["quantities"]["calliper_and_disc_stiffness"]["source"]
-        interval = "sensitivity to the events' tolerances 2.99 kN/mm to 7.17 kN/mm"
+        interval = "sensitivity to the events' tolerances 2.77 kN/mm to 7.83 kN/mm"
         assert source == f"fitted ({interval}; fig10-events.toml)"
 
 

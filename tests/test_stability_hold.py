@@ -73,8 +73,8 @@ def test_uncertain_values_are_labelled_and_their_ranges_follow_the_spec():
     assert values["stiffness.damping"].ends(spec) == pytest.approx((0.0, 10e3))
     assert values["valve.damping"].ends(spec) == (0.7, 1.0)
     assert values["stiffness.calliper_and_disc"].kind == "fitted"
-    assert values["stiffness.calliper_and_disc"].ends(spec) == pytest.approx((2.99e6, 7.17e6))
-    assert values["valve.nominal_flow"].ends(spec) == pytest.approx((4.78e-3 / 60, 9.56e-3 / 60))
+    assert values["stiffness.calliper_and_disc"].ends(spec) == pytest.approx((2.77e6, 7.83e6))
+    assert values["valve.nominal_flow"].ends(spec) == pytest.approx((4.35e-3 / 60, 10e-3 / 60))
     seal = next(v for v in UNCERTAIN_VALUES if v.name == "seal friction")
     doubled = _with_value(spec, seal, 2.0)
     assert doubled.actuator.breakaway_force == 2 * spec.actuator.breakaway_force

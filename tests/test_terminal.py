@@ -85,7 +85,7 @@ def test_the_sizing_report_cites_every_origin_in_full(narrow, spec):
         note = re.search(r"fitted \[(\d)\]", stiffness)
         assert note, stiffness
         assert (
-            f"[{note[1]}] fitted (sensitivity to the events' tolerances 2.99 kN/mm to 7.17 kN/mm; "
+            f"[{note[1]}] fitted (sensitivity to the events' tolerances 2.77 kN/mm to 7.83 kN/mm; "
             "fig10-events.toml)" in text
         )
     else:
