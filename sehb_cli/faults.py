@@ -955,6 +955,18 @@ class FaultsResult:
             )
         else:
             lines.append("No single failure removes a brake unit's deceleration, even in every unit alike.")
+        slow = sorted(
+            {
+                f"{name(r)} ({r.case})"
+                for r in self.rows
+                if r.effect["decelerates"] and r.effect["stopping_distance"] is None
+            }
+        )
+        if slow:
+            lines.append(
+                f"{len(slow)} more fault cases decelerate but do not stop within the run "
+                f"({self.setup.t_end:.0f} s), each in every unit alike: {', '.join(slow)}"
+            )
         if self.rows:
             top = self.rows[0]
             d = top.effect["stopping_distance"]
@@ -968,9 +980,17 @@ class FaultsResult:
                 if all(r.effect["vehicle_stopping_distance"] is not None for r in self.rows)
                 else "some single faults leave the vehicle without a stop"
             )
+            required = self.setup.spec.requirements.stopping_distance
+            against = (
+                ""
+                if dv is None or required is None
+                else f" ({'beyond' if dv > required else 'within'} requirements.stopping_distance "
+                f"{required:,.0f} m)"
+            )
             lines.append(
                 f"With one of its {n} units faulty (the others nominal) {still}; its longest stop: "
-                f"{name(vehicle)} at {vehicle.case}: " + ("does not stop." if dv is None else f"{dv:,.0f} m.")
+                f"{name(vehicle)} at {vehicle.case}: "
+                + ("does not stop." if dv is None else f"{dv:,.0f} m{against}.")
             )
         sliding = self.sliding
         limit, source = self.adhesion
@@ -993,6 +1013,11 @@ class FaultsResult:
             )
         else:
             lines.append(f"No single fault demands more adhesion than {limit:g} ({source}).")
+        if self.setup.spec.requirements.faults is None:
+            lines.append(
+                "No [requirements.faults] in the spec: these answers are not judged (exit 0); with it "
+                "sehb faults and the gate's faults group judge them (docs/faults.md)."
+            )
         return lines
 
     def to_dict(self) -> dict[str, Any]:
