@@ -943,10 +943,24 @@ def _faulted(s: StopSetup, options: StopOptions) -> StopResult:
     chosen = [faults.parse(text) for text in options.faults]
     main = faults.run(s, chosen, options.rtol)
     at_max = options.speed is None or abs(options.speed - s.spec.vehicle.max_speed) < 1e-9
-    notices = [f"faults: {', '.join(f.label(s) for f in chosen)}; no comparison over mu with a fault"]
+    notices = [
+        f"faults: {', '.join(f.label(s) for f in chosen)}, each in every brake unit alike (a common "
+        "cause; one faulty unit among nominal ones: sehb faults' veh. column); no comparison over mu "
+        "with a fault"
+    ]
     if not main.metrics["stopped"]:
         notices.append(f"the vehicle did not stop within {s.t_end:.0f} s")
-    return StopResult(options, s, main, stop_checks(s, main.metrics, at_max), [], notices)
+    checks = [  # the hints say what to change in a healthy design; the fault is the cause here
+        dataclasses.replace(
+            c,
+            hint=""
+            if c.passed
+            else "caused by the fault (the design hints hold for a healthy brake; sehb faults "
+            "ranks the faults)",
+        )
+        for c in stop_checks(s, main.metrics, at_max)
+    ]
+    return StopResult(options, s, main, checks, [], notices)
 
 
 def _case_metrics(metrics: dict[str, Any]) -> dict[str, Any]:

@@ -475,3 +475,12 @@ def test_a_leakage_fault_beyond_what_a_valve_can_leak_is_refused(sehb):
     with pytest.raises(ValidityError, match="expected at most 1e-10"):
         faults.parse("leakage:valve=2e-10")
     assert faults.parse("leakage:valve=0.0015 l/(min*bar)").magnitude == pytest.approx(2.5e-13)
+
+
+def test_a_stop_with_a_fault_says_it_is_in_every_unit_and_gives_no_design_hint(sehb):
+    run = sehb("stop", str(METRO), "--mu", "0.3", "--fault", "power_loss:controller", "--json")
+    doc = json.loads(run.out)
+    assert run.code == ExitCode.CHECK_FAILED
+    assert any("each in every brake unit alike" in n for n in doc["notices"])
+    failed = [c for c in doc["checks"] if not c["passed"]]
+    assert failed and all(c["hint"].startswith("caused by the fault") for c in failed)
