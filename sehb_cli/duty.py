@@ -765,7 +765,9 @@ def duty(
     else:
         notices.append(
             "the brake is a force source here (the SEHB holds its friction force while mu >= mu_required, "
-            "the conventional calliper its normal force); the force steps on at the response time t_e"
+            "the conventional calliper its normal force); the force steps on at the response time t_e. "
+            "Its checks are thermal: whether the brake holds its force over a stop (the piston's drift, "
+            "its end stop) is sehb stop's or duty --coupled's verdict, not this one's"
         )
     if not p.drag:
         notices.append("no drag braking (the duty's gradient or distance is 0)")
