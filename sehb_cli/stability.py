@@ -273,6 +273,8 @@ class StabilityResult:
     the values the verdict holds on; None where not known."""
     band: float = math.nan
     """The settling band of the steady test, a fraction of the step (requirements.settling_band)."""
+    mu_widened: bool = False
+    """Whether :attr:`mu_range` is wider than the spec's [mu_min, mu_max] (:func:`mu_range`)."""
 
     @property
     def values(self) -> dict[str, list[str]] | None:
@@ -1376,6 +1378,7 @@ def check(
         robustness=rows,
         provenance=design.provenance,
         band=spec.requirements.settling_band,
+        mu_widened=bool(lo < spec.friction.mu_min - 1e-9 or hi > spec.friction.mu_max + 1e-9),
     )
     if not result.self_energising:
         notices.insert(

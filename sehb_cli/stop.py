@@ -811,7 +811,8 @@ def worst_checks(cases: list[RangeCase]) -> list[Check]:
     for name in names:
         candidates = [(ch, c.label) for c in cases for ch in c.checks if ch.name == name]
         check, label = min(candidates, key=lambda cl: (cl[0].margin, cl[0].passed))
-        out.append(dataclasses.replace(check, case=label, description=f"{check.description}; at {label}"))
+        words = "the state-dependent mu" if label == "state-dependent" else label
+        out.append(dataclasses.replace(check, case=label, description=f"{check.description}; at {words}"))
     return out
 
 

@@ -65,7 +65,11 @@ def render_comparison(console: Console, result, source: str) -> None:
     """Both kinds: the step, the stop, the switchings per valve, each kind's checks and verdict."""
     console.print(Text.assemble(("SEHB valve kinds compared", "bold"), f"  {source}"))
     console.print(_table(f"Step response, {result.step:,.0f} N", STEP_ROWS, "step", result))
-    console.print(_table("Stop from max speed", STOP_ROWS, "stop", result))
+    console.print(
+        _table(
+            "Stop from max speed, at the spec's friction (its model, or mu_min)", STOP_ROWS, "stop", result
+        )
+    )
     for k in result.kinds:
         if k.stop.get("switchings"):
             per_valve = ", ".join(f"{name} {n:,}" for name, n in k.stop["switchings"].items())

@@ -20,7 +20,13 @@ def render_stability(console: Console, result, source: str) -> None:
     the bound per friction coefficient, the worst case with its limit cycle, a verdict."""
     console.print(Text.assemble(("SEHB closed-loop stability", "bold"), f"  {source}"))
     console.print(
-        f"envelope: mu {result.mu_range[0]:.3f} to {result.mu_range[1]:.3f}, supporting force "
+        f"envelope: mu {result.mu_range[0]:.3f} to {result.mu_range[1]:.3f}"
+        + (
+            " (the friction range, widened to what the state-dependent model gives)"
+            if result.mu_widened
+            else ""
+        )
+        + ", supporting force "
         f"{result.force_range[0]:,.0f} to {result.force_range[1]:,.0f} N, travel: {', '.join(result.sides)}"
     )
     verified = bool(result.verified)
@@ -313,9 +319,12 @@ def robustness_table(result) -> Table:
 def hold_table(result, points, title: str) -> Table:
     """The bound over the stop per friction coefficient and loaded side: the steady test's, the
     drift test's, the lower of the two, and the drift at the gain where it was measured."""
-    title += " (K_max of each test in 1/N; the drift and what is allowed in mm/s)"
+    title += (
+        " (K_max in 1/N: the steady test's, the drift and hold-hunting tests', the lower; the drift "
+        "and what is allowed in mm/s)"
+    )
     table = Table(show_edge=False, pad_edge=False, title=title, title_justify="left")
-    for name in ("mu", "travel", "steady", "drift test", "over stop", "drift", "allowed"):
+    for name in ("mu", "travel", "steady", "drift/hunt", "over stop", "drift", "allowed"):
         table.add_column(name, justify="left" if name == "travel" else "right", no_wrap=True)
     for v in sorted(points, key=lambda v: (v.side, v.mu)):
         ok = v.gain_max_hold >= result.gain
