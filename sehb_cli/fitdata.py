@@ -555,6 +555,9 @@ def read_all(
     names, files = list(params), []
     duration, starts = None, None
     given = {text.partition("=")[0].strip() for text in params}  # --param overrides the file's
+    for path in paths:
+        if not path.is_file():  # a CSV or an events file alike
+            raise UnitError(f"--data {path}: no such file", field="--data")
     for path in (p for p in paths if p.suffix.lower() == ".toml"):
         read = read_events(path)
         events += read.events
@@ -575,8 +578,6 @@ def read_all(
     auto = step_at is None or step_at == "auto"
     for path in paths:
         if path.suffix.lower() != ".toml":
-            if not path.is_file():
-                raise UnitError(f"--data {path}: no such file", field="--data")
             read_series_ = read_series(path, math.nan if auto else float(step_at), signals or None)
             if not auto and float(read_series_[0].t[0]) > LATE_START:
                 raise SpecError(
