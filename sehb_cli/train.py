@@ -1412,7 +1412,9 @@ def checks(spec: TrainSpec, train: Train, simple: Simplified, steps: Trajectory)
                 "<=",
                 req.max_adhesion_demand,
                 "1",
-                "Largest adhesion an axle demands (EN 14531-1 mean and time-step peak)",
+                "Largest adhesion an axle demands (EN 14531-1 mean and time-step peak, before the cap), "
+                "against the design's limit; the rail's own adhesion ([train] adhesion) is the vehicles' "
+                "margin column, and where it is lower the cap acts",
                 "requirements.max_adhesion_demand",
             )
         )
