@@ -339,7 +339,7 @@ def tune(
         hold = result.gain_max_hold  # the bound over the stop: the drift and the hold's hunting
         if hold > 0 and hold < upper:
             upper = hold
-        elif hold == 0 and not any("holds over the stop" in n for n in notices):
+        elif hold == 0 and not any("holds the brake over the stop" in n for n in notices):
             notices.append(
                 "no gain holds the brake over the stop (sehb check-stability: the piston drifts onto its "
                 "end stop); tuned on the steady bound alone: the hardware needs changing "

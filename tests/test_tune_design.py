@@ -150,21 +150,27 @@ def test_design_from_requirements_passes_the_gate(sehb, tmp_path, name):
 
 
 @pytest.mark.slow
-def test_tune_writes_a_spec_the_gate_passes_with_only_the_sizing_finding(sehb, tmp_path):
-    """On the calibrated prototype tune exits 1 (no gain settles every case in 0.5 s) and writes the
-    spec with the gain it recommends: the gate passes it, with the one known failure no controller
-    can change (the sizing's accumulator_retraction, by volume and by pressure); its dynamic known
-    failures are gone."""
+def test_tune_writes_a_spec_the_gate_passes_with_only_the_hardware_findings(sehb, tmp_path):
+    """On the calibrated prototype tune exits 1 (no gain settles every case in 0.5 s, and none holds
+    the brake over the stop) and writes the spec with the gain it recommends: the gate passes it,
+    with the known failures no controller can change: the sizing's accumulator_retraction (by
+    volume and by pressure) and the spool valve's leakage (the chamber, the bound over the stop,
+    the stop's hold). The tuned spec keeps exactly those, each still failing."""
     out = tmp_path / "tuned.toml"
     run = sehb("tune", "-o", out, timeout=600)
     assert run.code == ExitCode.CHECK_FAILED, run.err
+    assert (
+        sum("holds the brake over the stop" in n for n in json.loads(sehb("tune", "--json").out)["notices"])
+        == 1
+    )
     check = sehb("check", out, "--json")
     assert check.code == ExitCode.OK
     (design,) = json.loads(check.out)["designs"]
-    assert design["passed"] and sorted(design["known_failures"]) == [
-        "accumulator_retraction",
-        "accumulator_retraction_pressure",
-    ]
+    leak = ["gain_margin_hold", "support_chamber_volume", "stop.hold_end_stop", "stop.hold_force"]
+    leak += ["stop.hold_hunting", "stop.stopping_distance", "stop.stroke_reserve"]
+    assert design["passed"] and sorted(design["known_failures"]) == sorted(
+        ["accumulator_retraction", "accumulator_retraction_pressure", *leak]
+    )
     assert sehb("tune", "-o", out).code == ExitCode.BAD_INPUT  # not overwritten without --force
 
 
