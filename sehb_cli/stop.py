@@ -86,8 +86,8 @@ class StopOptions:
 
         if self.speed is not None and not STOP_SPEED < self.speed <= MAX_SPEED:
             raise ValidityError(
-                f"--speed: {self.speed:.4g} m/s; expected a speed above {STOP_SPEED:g} m/s and up to "
-                f"{MAX_SPEED:.4g} m/s ({MAX_SPEED * 3.6:.0f} km/h) such as '120 km/h'",
+                f"--speed: {self.speed * 3.6:.4g} km/h; expected a speed above {STOP_SPEED * 3.6:.2g} km/h "
+                f"and up to {MAX_SPEED * 3.6:.0f} km/h such as '120 km/h'",
                 field="--speed",
             )
         if not 0 <= self.delay <= DELAY_MAX:
