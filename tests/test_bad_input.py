@@ -177,7 +177,7 @@ def test_a_bug_is_exit_4_in_one_line_with_json(monkeypatch):
 @pytest.mark.parametrize(
     ("args", "fragments"),
     [
-        (("stop", "--speed", "5000 km/h"), ("--speed", "1389 m/s", "400 km/h")),
+        (("stop", "--speed", "5000 km/h"), ("--speed", "5000 km/h", "400 km/h")),
         (("simulate", "--t-end", "1e6s"), ("--t-end", "1e+06 s", "10 s")),
         (("sweep", "--vary", "mu=values(0.3)", "--t-end", "1e6s"), ("--t-end", "10 s")),
         (("stop", "--delay", "1e6s"), ("--delay", "1e+06 s", "0 to 10 s")),
