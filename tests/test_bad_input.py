@@ -791,10 +791,10 @@ def test_an_interrupted_gate_says_how_many_designs_it_did(monkeypatch, tmp_path)
 def test_sigint_stops_a_parallel_gate_at_once():
     """``sehb check configs/ --jobs 2``: Ctrl-C while both workers check a design stops them at once
     (it waited for them before, about 5 s), names the designs done, exit 130, no traceback."""
-    code, elapsed, err = _interrupted(["check", "configs/", "--jobs", "2"], "[1/3]")
+    code, elapsed, err = _interrupted(["check", "configs/", "--jobs", "2"], "[1/4]")
     assert code == ExitCode.INTERRUPTED
     assert elapsed < 3.0, elapsed
-    assert re.search(r"check interrupted after [12] of 3 designs", err), err
+    assert re.search(r"check interrupted after [123] of 4 designs", err), err
     assert "Traceback" not in err and "Exception ignored" not in err, err
 
 
@@ -802,7 +802,7 @@ def test_sigint_stops_a_parallel_gate_at_once():
 @pytest.mark.parametrize(
     "args, first, done",
     [
-        (["check", "configs/", "--jobs", "2"], "[1/3]", r"check interrupted after [12] of 3 designs"),
+        (["check", "configs/", "--jobs", "2"], "[1/4]", r"check interrupted after [123] of 4 designs"),
         (
             ["train", "examples/regional-train.toml", "--samples", "5000", "--jobs", "2"],
             "[",

@@ -199,8 +199,14 @@ def test_prototype_stops_within_the_requirement_with_a_leak_free_valve(sehb, tmp
 
 
 @pytest.mark.slow
-def test_prototype_comparison_over_mu(sehb):
-    run = sehb("stop", "--json", timeout=600)
+def test_prototype_comparison_over_mu(sehb, write):
+    """The leak-free prototype (with its spool valve's leakage it does not stop at all): the SEHB's
+    distance holds over mu, the conventional calliper's moves with it."""
+    from sehb_cli.io import prototype_text
+
+    text = prototype_text()
+    text = text.replace(text[text.index("\nleakage = ") :].split("\n", 2)[1], 'leakage = "0 l/(min*bar)"', 1)
+    run = sehb("stop", write(text), "--json", timeout=600)
     assert run.code == ExitCode.OK, run.err
     comparison = json.loads(run.out)["comparison"]
     assert comparison["conventional_distance_spread"] > 0.3
