@@ -944,8 +944,9 @@ def _faulted(s: StopSetup, options: StopOptions) -> StopResult:
     chosen = [faults.parse(text) for text in options.faults]
     main = faults.run(s, chosen, options.rtol)
     at_max = options.speed is None or abs(options.speed - s.spec.vehicle.max_speed) < 1e-9
+    named = ", ".join(_fault_words(text, f, s) for text, f in zip(options.faults, chosen, strict=True))
     notices = [
-        f"faults: {', '.join(f.label(s) for f in chosen)}, each in every brake unit alike (a common "
+        f"faults: {named}, each in every brake unit alike (a common "
         "cause; one faulty unit among nominal ones: sehb faults' veh. column); no comparison over mu "
         "with a fault"
     ]
@@ -962,6 +963,20 @@ def _faulted(s: StopSetup, options: StopOptions) -> StopResult:
         for c in stop_checks(s, main.metrics, at_max)
     ]
     return StopResult(options, s, main, checks, [], notices)
+
+
+def _fault_words(text: str, fault: Any, s: StopSetup) -> str:
+    """A fault as the user wrote it where it states its magnitude; else its label with the
+    default magnitude in SI, said to be the default."""
+    from sehb_cli.units import si_label
+
+    if "=" in text:
+        return text.strip()
+    label = fault.label(s)
+    unit = fault.kind.unit
+    if unit not in (None, "1") and "=" in label:
+        label = label.replace(f" {unit}", f" {si_label(unit)}") + " (the default)"
+    return label
 
 
 def _case_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
