@@ -139,6 +139,16 @@ ONSET_START = 5e-3
 first sample at 200 Hz: the brake moves within some ten milliseconds of the step)."""
 SENSOR_BOUNDS = (0.0, 0.05)
 """Bounds of a fitted sensor delay or lag, [s]."""
+LAG_TEST_P = 1e-3
+"""Chance that the sensor-lag test (:func:`_lag_test`) refuses a fit whose model is right: its
+likelihood ratio is compared with chi^2(1 - p, k), k the signals tested (the residual test's own
+limits are near 1e-4 each, a handful of them)."""
+COARSE_LOGGING = 2e-3
+"""A sample interval, [s], from which a logger's anti-alias lag is a fair part of a sample (500 Hz
+and coarser): a lag not declared is fitted (:func:`_with_coarse_lags`)."""
+LAG_TEST_LEAST = 1e-4
+"""A fitted lag below this (one sample of the model's grid), [s], is no lag: a lower cost found
+with it is the optimum's, not the lag's (see :func:`_lag_test`)."""
 SCREEN_PER_PARAMETER = 8
 """Points of the screen that picks the starts, per fitted parameter (one batched run)."""
 VERBOSE = 0
@@ -258,6 +268,9 @@ class FitData:
     auto_step: bool = False
     sensors: tuple[Sensor, ...] = ()
     step_at: float = 0.0
+    coarse_lags: tuple[str, ...] = ()
+    """Signals whose lag is fitted because the record is coarse and none was declared (set by the
+    fit, :func:`_with_coarse_lags`)."""
 
     def __post_init__(self) -> None:
         if not (self.events or self.limits or self.series):
@@ -365,6 +378,7 @@ class FitResult:
     residual_dof: int = 0
     allow_undetermined: bool = False
     simulated: dict[str, np.ndarray] = field(default_factory=dict)
+    lag_test: dict[str, Any] | None = None
 
     @property
     def targets_met(self) -> bool:
@@ -376,8 +390,10 @@ class FitResult:
 
     @property
     def explained(self) -> bool:
-        """Every signal's residuals are noise (True without time series: nothing to test)."""
-        return all(t["passed"] for t in self.residual_test.values())
+        """Every signal's residuals are noise, and no sensor lag the fit left out explains the
+        data better (:func:`_lag_test`); True without time series: nothing to test."""
+        lagged = self.lag_test is not None and not self.lag_test["passed"]
+        return all(t["passed"] for t in self.residual_test.values()) and not lagged
 
     @property
     def undetermined(self) -> list[str]:
@@ -428,6 +444,8 @@ class FitResult:
             "notices": list(self.notices),
             "explained": self.explained,
             "residual_test": self.residual_test,
+            "lag_test": self.lag_test,
+            "lags_fitted_for_coarse_logging": list(self.data.coarse_lags),
             "undetermined": self.undetermined,
             "combinations": self.combinations,
             "interval": self.interval,
@@ -476,15 +494,33 @@ class Evaluator:
         return ((rows[:n] - rows[n:]) / size / (2 * DIFF_STEP)).T
 
     def run(self, thetas: np.ndarray) -> list[Outcome]:
-        """One compiled batch over the rows of ``thetas`` (log-parameters)."""
+        """One compiled batch over the rows of ``thetas`` (log-parameters). A row whose values the
+        spec refuses (a value the data leave free, moved where the spec's own checks fail: a disc
+        too thick for its ring) is a failed run, as an integration that fails is: the fit's
+        residuals are large there and it turns back."""
+        thetas = np.atleast_2d(thetas)
+        specs: list[Spec | None] = []
+        refused: dict[int, str] = {}
+        for i, th in enumerate(thetas):
+            try:
+                specs.append(self.spec_at(th))
+            except SpecError as exc:
+                specs.append(None)
+                refused[i] = str(exc)
+        valid = [i for i in range(len(thetas)) if i not in refused]
+        found = iter(self._run(thetas[valid], [specs[i] for i in valid]) if valid else [])
+        return [
+            Outcome({}, self.grid, {}, ok=False, message=refused[i]) if i in refused else next(found)
+            for i in range(len(thetas))
+        ]
+
+    def _run(self, thetas: np.ndarray, specs: list[Any]) -> list[Outcome]:
         from sehb_cli.model import brake, core
         from sehb_cli.model.brake import SCALES, BrakeModel
         from sehb_cli.model.parameters import stack_members
         from sehb_cli.ode import compiled
         from sehb_cli.simulate import refuse_switching, response_metrics, step_parameters
 
-        thetas = np.atleast_2d(thetas)
-        specs = [self.spec_at(th) for th in thetas]
         params = stack_members([step_parameters(s, self.options) for s in specs])
         refuse_switching(params, "sehb fit (its batched Jacobians)")
         model = BrakeModel(params)
@@ -890,6 +926,7 @@ def _prepared(
     each signal's noise (value, source) and the step time's candidates (none when it is given)."""
     from sehb_cli.limits import T_END_MAX
 
+    data = _with_coarse_lags(data)
     t0, candidates = (
         _first_step_time(spec, parameters, data, rtol) if data.auto_step and data.series else (None, [])
     )
@@ -901,6 +938,37 @@ def _prepared(
     before = t0 if t0 is not None else 0.0
     structurals = _structurals(data, t0, candidates)
     return data, structurals, {s.signal: noise_level(s, before) for s in data.series}, candidates
+
+
+def sample_interval(data: FitData) -> float:
+    """The finest of the series' median sample intervals, [s] (inf without series)."""
+    return min((float(np.median(np.diff(s.t))) for s in data.series if len(s.t) > 1), default=math.inf)
+
+
+def _with_coarse_lags(data: FitData) -> FitData:
+    """On a record logged at :data:`COARSE_LOGGING` or coarser, a lag for each signal whose sensor
+    has none declared or fitted: a logger's anti-alias filter lags by a fair part of a sample
+    there, and a 2 ms one left out moved the values by 10 to 20 % at 200 Hz with residuals like
+    noise (docs/fit.md); ``lag = 0 ms`` declares point samples."""
+    if sample_interval(data) < COARSE_LOGGING:
+        return data
+    lagged = {s.signal for s in data.sensors if s.lag or s.known_lag is not None}
+    coarse = tuple(s.signal for s in data.series if s.signal not in lagged)
+    if not coarse:
+        return data
+    sensors = (*data.sensors, *(Sensor(signal, lag=True) for signal in coarse))
+    return dataclasses.replace(data, sensors=sensors, coarse_lags=coarse)
+
+
+def _coarse_notice(data: FitData) -> list[str]:
+    if not data.coarse_lags:
+        return []
+    return [
+        f"logged every {sample_interval(data) * 1e3:.3g} ms: a logger's anti-alias filter lags by a fair "
+        f"part of a sample, and none was declared for {', '.join(data.coarse_lags)}, so each one's lag is "
+        "fitted (declare it from the logger's data sheet, e.g. --sensor "
+        f"'{data.coarse_lags[0]}: lag = 2 ms', or 'lag = 0 ms' for point samples)"
+    ]
 
 
 def _first_points(
@@ -954,6 +1022,39 @@ def _fitted_from(
     return sol
 
 
+@dataclass(frozen=True)
+class Plan:
+    """How the fit searches: the parameters and the starts within their bounds (``starts`` of
+    them, the screen seeded by ``seed``), the step time's candidates, and the continuation's
+    stages (the moving averages' widths, raw last)."""
+
+    parameters: Sequence[Parameter]
+    starts: int
+    seed: int
+    candidates: Sequence[float]
+    stages: list[float]
+
+    def search(
+        self,
+        objective: Objective,
+        x_start: np.ndarray,
+        names: list[str],
+        progress: Callable[[str], None] | None = None,
+    ) -> tuple[Any, list[dict[str, Any]], list[tuple[np.ndarray, np.ndarray]]]:
+        """The starts (:func:`_first_points`) and the local fit from each (:func:`_search`)."""
+        points = _first_points(
+            objective,
+            self.parameters,
+            self.starts,
+            self.seed,
+            x_start,
+            self.candidates,
+            self.stages[0],
+            progress,
+        )
+        return _search(objective, points, names, self.stages, progress)
+
+
 def fit(
     spec: Spec,
     parameters: Sequence[Parameter],
@@ -981,13 +1082,9 @@ def fit(
     hi = np.concatenate([np.log([p.upper for p in parameters]), [s.upper / TIME_UNIT for s in structurals]])
     x_start = np.array([s.initial / TIME_UNIT for s in structurals])
     objective = Objective(evaluator, problem, lo, hi)
-    stages = [*SMOOTHING_WINDOWS, 0.0] if data.series else [0.0]
-
-    first_points = _first_points(
-        objective, parameters, starts, seed, x_start, candidates, stages[0], progress
-    )
+    plan = Plan(parameters, starts, seed, candidates, [*SMOOTHING_WINDOWS, 0.0] if data.series else [0.0])
     all_names = names + [s.name for s in structurals]
-    best, runs, solutions = _search(objective, first_points, all_names, stages, progress)
+    best, runs, solutions = plan.search(objective, x_start, all_names, progress)
     n_series = sum(len(s.t) for s in data.series)
     dof = len(data.events) + n_series - n  # a limit met is no residual
     lowest: list[tuple[float, np.ndarray]] = []
@@ -1048,6 +1145,7 @@ def fit(
     results, more = _minima(results, runs, solutions, theta, cost, s2, lambda p: objective.costs(p, 0.0))
     outcome = objective.outcome_of(theta[None, :])[0]
     tests, simulated = _tested(problem, outcome, theta[n_p:], levels)
+    lagged = _lag_test(objective, theta, cost, s2) if interval == CONFIDENCE else None
     return FitResult(
         parameters=results,
         correlation=corr,
@@ -1061,14 +1159,69 @@ def fit(
         fitted_spec=evaluator.spec_at(theta[:n_p]),
         outcome=outcome,
         data=data,
-        notices=notices + more,
+        notices=_coarse_notice(data) + notices + more,
         residual_test=tests,
         combinations=combos,
         interval=interval,
         residual_dof=max(dof, 0),
         allow_undetermined=allow_undetermined,
         simulated=simulated,
+        lag_test=lagged,
     )
+
+
+def _lag_test(main: Objective, theta: np.ndarray, cost: float, s2: float) -> dict[str, Any] | None:
+    """Whether a first-order lag on the sensors the fit gives none (a logger's anti-alias filter
+    that was not declared, a sensor's own response) explains the data better than the model the
+    user fitted: the local fit from the optimum with a lag of each such signal added, from no lag
+    and from half the record's sample interval, and the likelihood ratio of the two nested models,
+    (SSR - SSR_lag) / s^2 with s^2 the fit's own, against chi^2(1 - :data:`LAG_TEST_P`, k), k the
+    lags added (S. S. Wilks, *Ann. Math. Statist.* 9, 1938, 60-62: twice the log-likelihood ratio
+    of nested models is chi^2 with k degrees of freedom; for Gaussian noise that is the drop of
+    SSR / sigma^2). A 2 ms lag left out at 1 kHz leaves residuals that look like noise and moves
+    the values well beyond their intervals (docs/fit.md). None where every signal has its lag,
+    declared or fitted (on a coarse record the fit gives each one, :func:`_with_coarse_lags`:
+    there the lagged model's minimum lies in another valley, which a local test does not reach)."""
+    from scipy import stats
+
+    problem, evaluator = main.problem, main.evaluator
+    data = problem.data
+    lagged = {s.signal for s in data.sensors if s.lag or s.known_lag is not None}
+    tested = [s.signal for s in data.series if s.signal not in lagged]
+    if not tested or s2 <= 0:
+        return None
+    k = len(tested)
+    lo_s, hi_s = (b / TIME_UNIT for b in SENSOR_BOUNDS)
+    extra = [Structural(f"sensor.{sig}.lag", "lag", sig, 0.0, *SENSOR_BOUNDS) for sig in tested]
+    objective = Objective(
+        evaluator,
+        Problem(data, [*problem.structurals, *extra], problem.noise),
+        np.concatenate([main.lo, np.full(k, lo_s)]),
+        np.concatenate([main.hi, np.full(k, hi_s)]),
+    )
+    half = float(np.clip(0.5 * sample_interval(data), 2 * LAG_TEST_LEAST, 1e-2)) / TIME_UNIT
+    solutions = []
+    for start in (0.0, half):
+        try:
+            solutions.append(objective.local(np.concatenate([theta, np.full(k, start)])))
+        except (IntegrationError, SpecError):  # a value the data leave free wandered off the spec
+            continue
+    if not solutions:
+        return None
+    best = min(solutions, key=lambda sol: float(sol.cost))
+    lags = {sig: float(v) * TIME_UNIT for sig, v in zip(tested, best.x[-k:], strict=True)}
+    ratio = max(0.0, 2.0 * (cost - float(best.cost)) / s2)
+    limit = float(stats.chi2.ppf(1.0 - LAG_TEST_P, k))
+    lagging = max(lags.values()) >= LAG_TEST_LEAST
+    return {
+        "signals": tested,
+        "lags": lags,
+        "likelihood_ratio": ratio,
+        "dof": k,
+        "limit": limit,
+        "p_value": float(stats.chi2.sf(ratio, k)),
+        "passed": bool(ratio <= limit or not lagging),
+    }
 
 
 def _tested(

@@ -52,7 +52,7 @@ def test_synthetic_data_recover_known_values_within_their_intervals(truth):
     params = [parse_parameter(name, start) for name in known]
     result = fit(start, params, data, starts=1)
     assert result.converged
-    for p in result.parameters:
+    for p in (p for p in result.parameters if p.kind == "spec"):  # at 2 ms a sensor lag is fitted too
         lo, hi = p.ci95
         assert lo <= known[p.name] <= hi, (p.name, p.value, p.ci95, known[p.name])
         assert hi / lo < 1.5, "1 % noise on 300 samples determines the value within a few per cent"

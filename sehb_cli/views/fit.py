@@ -120,6 +120,24 @@ def misfit(result) -> list[str]:
     return lines
 
 
+def lag_test_line(test: dict) -> str:
+    """The sensor-lag test in one sentence: the lags that fit best, the likelihood ratio against
+    its limit, and what it means."""
+    lags = ", ".join(f"{signal} {lag * 1e3:.2g} ms" for signal, lag in test["lags"].items())
+    said = (
+        f"sensor-lag test: with a lag on each sensor ({lags}) the likelihood ratio is "
+        f"{test['likelihood_ratio']:.3g} against {test['limit']:.3g} (chi^2, {test['dof']} degrees of "
+        f"freedom, p {test['p_value']:.2g})"
+    )
+    if test["passed"]:
+        return said + ": no lag is needed"
+    return (
+        said + ": the lags explain the data better, though the residuals may look like noise "
+        "(a logger's anti-alias filter?); declare it from the logger's data sheet (--sensor "
+        f"'{test['signals'][0]}: lag = 2 ms') or fit it (--sensor '{test['signals'][0]}: lag')"
+    )
+
+
 def combinations(result) -> list[Text]:
     out = []
     for c in result.combinations:
@@ -228,6 +246,8 @@ def render_fit(console: Console, result, source: str) -> None:
         console.print("residual RMS: " + "; ".join(parts))
     if result.residual_test:
         console.print(residuals_table(result))
+    if result.lag_test is not None:
+        console.print(lag_test_line(result.lag_test), style="dim" if result.lag_test["passed"] else "red")
     n = len(result.parameters)
     if n > 1:
         corr = Table(
@@ -275,6 +295,8 @@ def render_fit(console: Console, result, source: str) -> None:
             why.append(f"not determined: {', '.join(result.undetermined)} (--allow-undetermined to accept)")
         if not result.explained:
             bad = [k for k, v in result.residual_test.items() if not v["passed"]]
+            if result.lag_test is not None and not result.lag_test["passed"]:
+                bad.append("a sensor lag left out")
             why.append(f"the model does not explain the data ({', '.join(bad)})")
             for line in misfit(result):
                 console.print(Text(line, style="red"))
