@@ -269,8 +269,8 @@ class FitData:
     sensors: tuple[Sensor, ...] = ()
     step_at: float = 0.0
     coarse_lags: tuple[str, ...] = ()
-    """Signals whose lag is fitted because the record is coarse and none was declared (set by the
-    fit, :func:`_with_coarse_lags`)."""
+    """Signals of a coarse record with no anti-alias lag declared, whose lag the fit therefore
+    fits and whose fit it does not pass (set by the fit, :func:`_with_coarse_lags`)."""
 
     def __post_init__(self) -> None:
         if not (self.events or self.limits or self.series):
@@ -401,14 +401,15 @@ class FitResult:
 
     @property
     def passed(self) -> bool:
-        """Converged, every event and limit met, the residuals noise, no value at a bound, and
-        every value determined (unless allowed)."""
+        """Converged, every event and limit met, the residuals noise, no value at a bound, every
+        value determined (unless allowed), and a coarse record's anti-alias lags declared."""
         return (
             self.converged
             and self.targets_met
             and not self.at_bound
             and self.explained
             and (self.allow_undetermined or not self.undetermined)
+            and not self.data.coarse_lags
         )
 
     @property
@@ -445,7 +446,7 @@ class FitResult:
             "explained": self.explained,
             "residual_test": self.residual_test,
             "lag_test": self.lag_test,
-            "lags_fitted_for_coarse_logging": list(self.data.coarse_lags),
+            "anti_alias_undeclared": list(self.data.coarse_lags),
             "undetermined": self.undetermined,
             "combinations": self.combinations,
             "interval": self.interval,
@@ -947,9 +948,12 @@ def sample_interval(data: FitData) -> float:
 
 def _with_coarse_lags(data: FitData) -> FitData:
     """On a record logged at :data:`COARSE_LOGGING` or coarser, a lag for each signal whose sensor
-    has none declared or fitted: a logger's anti-alias filter lags by a fair part of a sample
-    there, and a 2 ms one left out moved the values by 10 to 20 % at 200 Hz with residuals like
-    noise (docs/fit.md); ``lag = 0 ms`` declares point samples."""
+    has none declared or fitted, and the fit not passed until one is declared: a logger's
+    anti-alias filter lags by a fair part of a sample there, a 2 ms one left out moved the values
+    by 10 to 20 % at 200 Hz with residuals like noise, and neither the sensor-lag test from the
+    optimum nor a fitted lag tells it reliably from point samples: the cost has narrow valleys
+    side by side, and which one the search ends in decides (docs/fit.md). ``lag = 0 ms``
+    declares point samples."""
     if sample_interval(data) < COARSE_LOGGING:
         return data
     lagged = {s.signal for s in data.sensors if s.lag or s.known_lag is not None}
@@ -965,9 +969,8 @@ def _coarse_notice(data: FitData) -> list[str]:
         return []
     return [
         f"logged every {sample_interval(data) * 1e3:.3g} ms: a logger's anti-alias filter lags by a fair "
-        f"part of a sample, and none was declared for {', '.join(data.coarse_lags)}, so each one's lag is "
-        "fitted (declare it from the logger's data sheet, e.g. --sensor "
-        f"'{data.coarse_lags[0]}: lag = 2 ms', or 'lag = 0 ms' for point samples)"
+        f"part of a sample there, and none was declared for {', '.join(data.coarse_lags)}; each one's lag "
+        "is fitted to show what it could be, and the fit is not passed until it is declared"
     ]
 
 

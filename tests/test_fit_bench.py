@@ -384,8 +384,10 @@ def _study_fit(study, *, sensors=(), declared=True, **case):
     spec, known, response = study
     series, FitData = _study_data(response, **case)
     fitted = tuple(Sensor("support_force", delay=True, lag=True) for _ in sensors)
-    filtered = case.get("filtered") if declared else None
-    declared = tuple(Sensor(s.signal, known_lag=filtered) for s in series if filtered)
+    # a coarse record's anti-alias lag is declared (0 for point samples), a fine one's where it has one
+    coarse = case.get("rate", 1000.0) < 1000.0
+    lag = case.get("filtered", 0.0)
+    declared = tuple(Sensor(s.signal, known_lag=lag) for s in series if declared and (lag or coarse))
     data = FitData(5000.0, 0.6, series=tuple(series), auto_step=True, sensors=fitted + declared)
     result = fit(spec, [parse_parameter(name, spec) for name in known], data, starts=3)
     covered = all(p.ci95[0] <= known[p.name] <= p.ci95[1] for p in result.parameters if p.kind == "spec")
@@ -450,6 +452,8 @@ def test_no_bench_case_passes_with_the_truth_outside_its_interval(study, case):
         elif "declared" in case and "rate" not in case:  # an anti-alias lag left out: the lag test
             assert not result.lag_test["passed"] and not result.explained, result.lag_test
             assert all(1e-3 < lag < 3e-3 for lag in result.lag_test["lags"].values()), result.lag_test
+        elif "declared" in case:  # coarse, the filter not declared: never passed
+            assert not result.passed and result.data.coarse_lags == ("support_force", "p_bore", "p_hp")
 
 
 @pytest.mark.slow
@@ -467,6 +471,25 @@ def test_fitted_sensor_delay_covers_at_its_level_over_10_seeds(study):
 # --- coarse logging, several minima, intervals from the profile ---------------------------------
 
 
+@pytest.mark.heavy(2)
+def test_a_coarse_record_without_its_anti_alias_lag_declared_is_not_passed(sehb, bench, tmp_path):
+    """Logged at 200 Hz and no anti-alias lag declared: a 2 ms filter left out moves the values by
+    10 to 20 % with residuals like noise, so the fit fits each signal's lag to show it and exits 1
+    asking for the logger's filter (or 'lag = 0 ms' for point samples)."""
+    _, response = bench
+    path = _bench_csv(tmp_path / "coarse.csv", response, seed=1, rate=200.0, t_end=0.3, filtered=0.002)
+    r, doc = _fit_bench(sehb, path)
+    assert r.code == 1, r.err
+    assert doc["anti_alias_undeclared"] == ["support_force", "p_bore"] and not doc["passed"]
+    assert {"sensor.support_force.lag", "sensor.p_bore.lag"} <= set(doc["measurement"])
+    text = sehb("fit", "--data", path, "--step", "5000N", "--param", "accumulators.high_pressure_precharge",
+                "--starts", "1")  # fmt: skip
+    said = " ".join(text.out.split())
+    assert "no anti-alias lag declared for support_force, p_bore" in said, said[-1500:]
+    assert "--sensor 'support_force: lag = 2 ms'" in said and "'lag = 0 ms' for point samples" in said
+
+
+@pytest.mark.heavy(2)
 def test_200_hz_point_samples_exit_1_naming_the_minima(sehb, bench, tmp_path):
     """Logged at 200 Hz without an anti-alias filter, the ringing at the block falls between the
     samples or on one: the cost has minima side by side along the valley, and the local fit from
@@ -475,7 +498,8 @@ def test_200_hz_point_samples_exit_1_naming_the_minima(sehb, bench, tmp_path):
     (several minima, the value not determined; or residuals that are not noise)."""
     value, response = bench
     path = _bench_csv(tmp_path / "coarse.csv", response, seed=1, rate=200.0)
-    r, doc = _fit_bench(sehb, path)
+    points = ("--sensor", "support_force: lag = 0 ms", "--sensor", "p_bore: lag = 0 ms")
+    r, doc = _fit_bench(sehb, path, *points)
     fitted = doc["parameters"]["accumulators.high_pressure_precharge"]
     if r.code == 0:
         assert fitted["ci95"][0] <= value <= fitted["ci95"][1], fitted
@@ -484,7 +508,7 @@ def test_200_hz_point_samples_exit_1_naming_the_minima(sehb, bench, tmp_path):
     if fitted["identifiable"]:
         assert not doc["explained"], doc["residual_test"]
         text = sehb("fit", "--data", path, "--step", "5000N", "--param",
-                    "accumulators.high_pressure_precharge", "--starts", "1")  # fmt: skip
+                    "accumulators.high_pressure_precharge", "--starts", "1", *points)  # fmt: skip
         assert "the model does not explain the data" in " ".join(text.out.split())
     else:
         assert "several minima of equal cost" in fitted["reason"]

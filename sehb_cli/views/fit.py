@@ -293,6 +293,13 @@ def render_fit(console: Console, result, source: str) -> None:
             why.append(f"at a bound: {', '.join(result.at_bound)}")
         if result.undetermined and not result.allow_undetermined:
             why.append(f"not determined: {', '.join(result.undetermined)} (--allow-undetermined to accept)")
+        if result.data.coarse_lags:
+            first = result.data.coarse_lags[0]
+            why.append(
+                f"no anti-alias lag declared for {', '.join(result.data.coarse_lags)} (declare it from the "
+                f"logger's data sheet, e.g. --sensor '{first}: lag = 2 ms'; 'lag = 0 ms' for point samples; "
+                f"'{first}: lag' to fit it)"
+            )
         if not result.explained:
             bad = [k for k, v in result.residual_test.items() if not v["passed"]]
             if result.lag_test is not None and not result.lag_test["passed"]:
