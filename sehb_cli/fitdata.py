@@ -367,6 +367,7 @@ def read_events(path: Path) -> EventsFile:
             tolerance = 0.1 * abs(limit) if limit != 0 else (0.01 if unit == "1" else 1e5)
         if tolerance <= 0:
             raise SpecError(f"{where}: tolerance {tol}; expected > 0", source=name)
+        _refuse_unreachable(key, limit, match.group(1), value, where, name)
         out.limits.append(LimitTarget(key, limit, tolerance, match.group(1) == "<=", source=name))
     settings = _table(raw, "fit", name)
     for key in settings:
@@ -388,6 +389,36 @@ def read_events(path: Path) -> EventsFile:
             )
         out.starts = starts
     return out
+
+
+METRIC_RANGES: dict[str, tuple[float, float, str]] = {
+    "overshoot": (0.0, math.inf, "the peak's excess over the step, 0 when none"),
+    "overshoot_braking": (0.0, math.inf, "the peak's excess over the step, 0 when none"),
+    "valve_reopening": (0.0, 2.0, "a rise of the opening, which spans -1 to 1 of the full opening"),
+    "tail_peak_to_peak": (0.0, math.inf, "a peak-to-peak over the step"),
+    "final_deviation": (0.0, math.inf, "a largest distance from the step over the step"),
+    "final_deviation_braking": (0.0, math.inf, "a largest distance from the step over the step"),
+}
+"""The values a limit's metric can take by its definition in :func:`sehb_cli.simulate.response_metrics`
+(fractions, [-]; with why): the overshoots are ``max(0, (peak - step) / step)``, the deviations and
+the tail's peak-to-peak magnitudes, the valve's reopening a rise of an opening clipped to -1 .. 1 (the
+4/3 spool's, or the four seat valves' net (x_1 + x_4 - x_2 - x_3) / 2 of openings in 0 .. 1). The
+peak pressures have no range by definition (they start at the spec's pressures) and are not here."""
+
+
+def _refuse_unreachable(metric: str, limit: float, relation: str, given: str, where: str, name: str) -> None:
+    """SpecError for a limit its metric can never meet (``<=`` below the metric's least value,
+    ``>=`` above its largest, :data:`METRIC_RANGES`): the fit would miss it at any parameter."""
+    if metric not in METRIC_RANGES:
+        return
+    low, high, why = METRIC_RANGES[metric]
+    if (relation == "<=" and limit < low) or (relation == ">=" and limit > high):
+        span = f"from {low * 100:g} % up" if math.isinf(high) else f"from {low * 100:g} to {high * 100:g} %"
+        raise SpecError(
+            f"{where}: {given!r} can never hold: {metric} is {span} by its definition ({why}); "
+            "expected a limit within that range",
+            source=name,
+        )
 
 
 def _table(raw: dict[str, Any], key: str, name: str) -> dict[str, Any]:

@@ -276,6 +276,13 @@ def _other_kind(raw: dict[str, Any]) -> str | None:
     spec's required sections); None when neither."""
     if isinstance(raw.get("train"), dict):
         return "a train file ([train], [[vehicles]]) for sehb train"
+    return events_file(raw)
+
+
+def events_file(raw: dict[str, Any]) -> str | None:
+    """What a TOML is when it is an events file of ``sehb fit --data`` (a [step], [events] or
+    [limits] table and none of a spec's required sections), said as the refusal says it; None when
+    it is not one. ``sehb check`` skips such a file in a folder or a glob by this test."""
     if {"events", "limits", "step"} & set(raw) and not set(REQUIRED_SECTIONS) & set(raw):
         tables = ", ".join(f"[{name}]" for name in raw if name in ("step", "events", "limits", "fit"))
         return f"an events file ({tables}) for sehb fit --data"
@@ -522,20 +529,37 @@ def write_csv(path: Path, columns: dict[str, Any], units: dict[str, str], *, for
         raise SpecError(f"{path}: cannot be written: {exc}") from None
 
 
-def expand_paths(paths: list[str]) -> list[str]:
-    """Files as given, folders as their ``*.toml`` (sorted), globs expanded; unmatched names kept
-    (they are reported as unreadable)."""
+def expand_paths(paths: list[str]) -> list[tuple[str, bool]]:
+    """The files of ``sehb check``: each as (path, named), ``named`` when the user named the file
+    itself; a folder gives its ``*.toml`` (sorted), a glob its matches (sorted), neither named. A
+    path that does not exist, a glob that matches nothing and a folder without a ``*.toml`` are
+    refused (SpecError, one line naming them all) before any design is checked."""
     import glob
 
-    out: list[str] = []
+    out: list[tuple[str, bool]] = []
+    missing: list[tuple[str, str]] = []
     for text in paths:
         path = Path(text)
         if path.is_dir():
-            out.extend(str(p) for p in sorted(path.glob("*.toml")))
+            found = sorted(path.glob("*.toml"))
+            if not found:
+                missing.append((text, "a folder without a *.toml file"))
+            out.extend((str(p), False) for p in found)
         elif any(ch in text for ch in "*?["):
-            out.extend(sorted(glob.glob(text)) or [text])
+            matches = sorted(glob.glob(text))
+            if not matches:
+                missing.append((text, "a glob that matches no file"))
+            out.extend((match, False) for match in matches)
+        elif not path.exists():
+            missing.append((text, "no such file or folder"))
         else:
-            out.append(text)
+            out.append((text, True))
+    if missing:
+        said = "; ".join(f"{text}: {reason}" for text, reason in missing)
+        raise SpecError(
+            f"{said}; expected a spec file, a folder of *.toml specs or a glob such as 'configs/*.toml'",
+            source=missing[0][0] if len(missing) == 1 else None,
+        )
     return out
 
 

@@ -40,6 +40,11 @@ PERF_PASSES = 3
 """Bisection passes refining the performance bound inside its grid interval (within about 8 %)."""
 COMPARE_T_END = 1.0
 """Length of the comparison step responses, [s]."""
+PERF_SEARCH = (40.0, 1.1)
+"""K_perf is searched from K_max / 40 to K_max / 1.1 (a geometric grid, then bisection), [-]."""
+NONE_IN_TIME_MARGIN = 1.25
+"""The gain chosen where no gain searched settles in time: K_max / 1.25, a 25 % margin below the
+onset of hunting, [-]."""
 
 
 @dataclass
@@ -54,6 +59,13 @@ class Candidate:
     stability: Any
     cases: list[dict[str, Any]] = field(default_factory=list)
     stop_distances: dict[str, float | None] = field(default_factory=dict)
+    not_in_time: list[str] = field(default_factory=list)
+    """The cases that settled in time at no gain searched (where K_perf is none)."""
+
+    @property
+    def perf_search(self) -> tuple[float, float]:
+        """The gains K_perf was searched over, [1/N]: K_max / 40 to K_max / 1.1."""
+        return self.gain_max / PERF_SEARCH[0], self.gain_max / PERF_SEARCH[1]
 
     @property
     def margin_low(self) -> float:
@@ -72,7 +84,7 @@ class Candidate:
 
     @property
     def feasible(self) -> bool:
-        return self.gain_perf < self.gain_max
+        return bool(self.gain_perf < self.gain_max)
 
     @property
     def stop_spread(self) -> float | None:
@@ -143,7 +155,8 @@ def gate_steps(spec: Spec | Design) -> list[float]:
 LAST_SLOW: list[str] = []
 """The cases that settled in time at no gain of the last performance_range call (tune's notice)."""
 PERF_GRID = 8
-"""Gains tried at once between upper / 40 and upper / 1.1 (geometric), before refining K_perf."""
+"""Gains tried at once between upper / 40 and upper / 1.1 (:data:`PERF_SEARCH`, geometric), before
+refining K_perf."""
 
 
 def performance_range(
@@ -193,7 +206,7 @@ def performance_range(
 
     LAST_SLOW.clear()
     tried = [0]
-    grid = list(np.geomspace(upper / 40.0, upper / 1.1, PERF_GRID))
+    grid = [float(g) for g in np.geomspace(upper / PERF_SEARCH[0], upper / PERF_SEARCH[1], PERF_GRID)]
     ok = good(grid)
     if not any(ok):
         return math.inf, 0.0
@@ -348,9 +361,10 @@ def tune(
         say(f"{short}: the least gain that settles within {settle:g} s")
         perf, k_good = performance_range(trial, points, upper, settle)
         slow_cases[label] = list(LAST_SLOW)
-        gain = min(math.sqrt(perf * upper), k_good) if math.isfinite(perf) else upper / 1.25
+        gain = min(math.sqrt(perf * upper), k_good) if math.isfinite(perf) else upper / NONE_IN_TIME_MARGIN
         tuned_controller = dict(controller, gain=float(f"{gain:.3g}"))
         candidate = Candidate(label, tuned_controller, tuned_controller["gain"], perf, upper, result)
+        candidate.not_in_time = slow_cases[label] if not math.isfinite(perf) else []
         if compare:
             say(f"{short}: steps and stops over mu")
             _compare(design, candidate)

@@ -121,3 +121,61 @@ def test_known_failures_stay_true(sehb, tmp_path):
     assert int(suite.get("failures")) == 3 and int(suite.get("errors")) == 2
     assert "stale.toml: step response: step_6872N_mu_max.peak_pressure" in out
     assert "stale.toml: stop: stop.peak_pressure" in out and "at mu 0.45" in out
+
+
+EVENTS = ROOT / "examples" / "fig10-events.toml"
+
+
+@pytest.mark.parametrize(
+    ("given", "said"),
+    [
+        ("nothing.toml", "nothing.toml: no such file or folder"),
+        ("nowhere/", "nowhere/: no such file or folder"),
+        ("empty", "empty: a folder without a *.toml file"),
+        ("empty/*.toml", "empty/*.toml: a glob that matches no file"),
+    ],
+)
+def test_a_path_that_gives_no_spec_is_one_error_line(sehb, tmp_path, given, said):
+    """A missing file or folder printed the gate's table with an INVALID row and then the error;
+    it is refused before any design is checked: one line naming the path and what is expected,
+    exit 2, no report (an empty folder and a glob that matches nothing likewise)."""
+    (tmp_path / "empty").mkdir()
+    for args in ([given], [given, str(METRO)]):  # also beside a spec that exists: nothing is checked
+        run = sehb("check", *args, cwd=tmp_path)
+        assert run.code == ExitCode.BAD_INPUT
+        expected = "expected a spec file, a folder of *.toml specs or a glob such as 'configs/*.toml'"
+        assert run.out == "" and run.err.strip().splitlines() == [f"error: {said}; {expected}"]
+
+
+def test_a_folder_skips_an_events_file_and_gates_the_rest(sehb, tmp_path):
+    """examples/ exited 2 on examples/fig10-events.toml, an events file of sehb fit: a folder (or a
+    glob) skips such a file with one note and gates the rest (here a train file: 0.6 s); named
+    itself, it is still invalid (exit 2)."""
+    folder = tmp_path / "designs"
+    folder.mkdir()
+    shutil.copy(EVENTS, folder / "fig10-events.toml")
+    car = ROOT / "examples" / "metro-car-minimal.toml"
+    train = (ROOT / "examples" / "metro-train.toml").read_text()
+    assert 'sehb = "metro-car-minimal.toml"' in train
+    (folder / "train.toml").write_text(
+        train.replace('sehb = "metro-car-minimal.toml"', f"sehb = {str(car)!r}")
+    )
+    for given in (folder, folder / "*.toml"):
+        run = sehb("check", given, "--json")
+        assert run.code == ExitCode.OK, run.err
+        notes = [line for line in run.err.splitlines() if line.startswith("note:")]
+        kind = "an events file ([step], [events], [limits], [fit]) for sehb fit --data"
+        assert notes == [f"note: {folder / 'fig10-events.toml'}: skipped, {kind}, not a vehicle spec"]
+        assert "error" not in run.err
+        doc = json.loads(run.out)
+        assert [d["source"] for d in doc["designs"]] == [str(folder / "train.toml")]
+        assert doc["skipped"] == [{"source": str(folder / "fig10-events.toml"), "reason": kind}]
+    named = sehb("check", folder / "fig10-events.toml")
+    assert named.code == ExitCode.BAD_INPUT and "skipped" not in named.err
+    assert kind in named.err
+    (folder / "train.toml").unlink()  # nothing left to gate but the events file
+    alone = sehb("check", folder)
+    assert alone.code == ExitCode.BAD_INPUT
+    assert alone.err.strip().splitlines()[-1] == (
+        f"error: {folder}: no spec file to check, only events files of sehb fit"
+    )

@@ -284,6 +284,49 @@ def test_an_event_beyond_the_longest_step_is_refused(sehb, write):
     ]
 
 
+@pytest.mark.parametrize(
+    ("limit", "fragment"),
+    [
+        ('overshoot = "<= -10 %"', "limits.overshoot: '<= -10 %' can never hold: overshoot is from 0 % up"),
+        ('overshoot_braking = "<= -0.01 +- 1 %"', "overshoot_braking is from 0 % up"),
+        ('final_deviation = "<= -1 %"', "final_deviation is from 0 % up"),
+        ('tail_peak_to_peak = "<= -1 %"', "tail_peak_to_peak is from 0 % up"),
+        ('valve_reopening = ">= 250 %"', "valve_reopening is from 0 to 200 %"),
+    ],
+)
+def test_a_limit_its_metric_can_never_meet_is_refused(sehb, write, limit, fragment):
+    """A limit below the least value of its metric (the overshoots are max(0, ...), the deviations
+    and peak-to-peaks magnitudes) or above the largest (the valve's reopening spans at most the
+    opening's -1 to 1) was accepted and missed at every parameter: one line, exit 2, before the fit."""
+    path = write(
+        f'[step]\nforce = "5000 N"\n[events]\ncontact = "60 ms +- 10 ms"\n[limits]\n{limit}\n', "ev.toml"
+    )
+    r = sehb("fit", "--data", path, "--param", "valve.nominal_flow")
+    assert r.code == 2
+    lines = r.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: limits.") and fragment in lines[0], r.err
+
+
+@pytest.mark.parametrize(
+    "limit", ['overshoot = "<= 0 %"', 'valve_reopening = "<= 200 %"', 'valve_reopening = ">= 200 %"']
+)
+def test_a_limit_at_the_edge_of_its_metric_is_read(write, limit):
+    """Both sides of the refusal: a limit its metric can just meet (an overshoot of 0) is kept."""
+    path = write(f'[step]\nforce = "5000 N"\n[limits]\n{limit}\n', "ev.toml")
+    (read,) = read_events(path).limits
+    assert read.metric == limit.split()[0]
+
+
+def test_the_ranges_of_the_limits_name_limit_metrics_and_hold_on_a_step(truth):
+    """The ranges the refusal assumes name metrics a limit may bound, and hold on a step."""
+    from sehb_cli.fit import LIMIT_METRICS
+    from sehb_cli.fitdata import METRIC_RANGES
+
+    metrics = truth[2].metrics
+    for metric, (low, high, _) in METRIC_RANGES.items():
+        assert metric in LIMIT_METRICS and low <= metrics[metric] <= high, metric
+
+
 def test_bad_events_file_exit_2(sehb, write):
     path = write('[events]\ncontact = "60 ms"\n', "events.toml")
     r = sehb("fit", "--data", path, "--step", "5000N", "--param", "valve.damping")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -273,3 +274,49 @@ def test_design_keeps_the_accumulator_a_spec_states(write):
         "accumulators.high_pressure_capacity" not in c.chain and "support_cylinder.chamber_volume" in c.chain
     )
     assert c.spec.accumulators.high_pressure_capacity == pytest.approx(8e-6)
+
+
+def _candidate(label: str, gain_perf: float, not_in_time: list[str]):
+    from sehb_cli import tune
+
+    case = {"case": "mu_min", "settling_time": 0.4, "overshoot_braking": 0.07, "peak_support_pressure": 9e6}
+    candidate = tune.Candidate(label, {"type": "P", "gain": 2.4e-3}, 2.4e-3, gain_perf, 3.0e-3, None, [case])
+    candidate.not_in_time = not_in_time
+    return candidate
+
+
+def test_tune_says_in_words_what_k_perf_none_is():
+    """The report printed "none..0.00299" for K_perf and "-" for the margins without saying why:
+    a line under the table says, for each controller without one, the gains searched, the
+    requirement none met, the cases that met it at no gain, and the gain chosen instead."""
+    from types import SimpleNamespace
+
+    from rich.console import Console
+
+    from sehb_cli.views.tune import render_tune
+
+    slow = "reverse travel, mu 0.292, 6,073 N"
+    none = _candidate("fixed P gain", math.inf, [slow])
+    found = _candidate("scheduled gain K mu_ref / mu_hat", 1.0e-3, [])
+    result = SimpleNamespace(settling_time=0.5, candidates=[none, found], chosen=none, notices=[])
+    console = Console(record=True, width=80)
+    render_tune(console, result, "spec.toml")
+    text = " ".join(console.export_text().split())
+    assert (
+        "fixed P gain, K_perf none: no gain from 7.5e-05 to 0.00273 1/N (K_max / 40 to K_max / 1.1) "
+        f"settles within 0.5 s and stays steady in every case checked (not in time: {slow}); K is then "
+        "K_max / 1.25 (K/K_perf and K_max/K_perf: -)"
+    ) in text
+    assert text.count("K_perf none") == 1  # not for the controller that has one
+
+
+def test_tune_json_takes_numpy_values():
+    """sehb tune --json on configs/light-rail-vehicle.toml ended in an internal error (exit 4:
+    "Object of type bool is not JSON serializable"): K_perf came from numpy's grid."""
+    import numpy as np
+
+    from sehb_cli.commands.frame import finite
+
+    candidate = _candidate("fixed P gain", np.float64(1.0e-3), [])
+    json.dumps(finite(candidate.to_dict()))
+    assert type(candidate.feasible) is bool

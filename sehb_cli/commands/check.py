@@ -28,15 +28,19 @@ def check(
     """Check every design against its requirements: sizing, self-energisation, stability, step responses.
 
     Exit 0 when every design passes, 1 when any fails, 2 when any spec is invalid (the others are
-    still checked and reported).
+    still checked and reported) or a path does not exist. A folder or a glob skips the events
+    files of sehb fit --data in it, each with a note; an events file named itself is invalid.
     """
     from sehb_cli import gate, io
     from sehb_cli.views import check as view
 
     with f.Frame(json_out, outputs={"--junit": junit}, force=force):
-        files = io.expand_paths(paths)
+        files, skipped = _specs(paths)
+        err, _ = f.stderr()
+        for source, reason in skipped:
+            err.print(f"note: {source}: skipped, {reason}, not a vehicle spec", markup=False, soft_wrap=True)
         if not files:
-            raise SehbError("no spec files found in " + " ".join(paths))
+            raise SehbError(f"{' '.join(paths)}: no spec file to check, only events files of sehb fit")
         f.watch_compiles()
         with _progress(len(files)) as (on_start, on_done):
             results = gate.evaluate_many(files, jobs, on_start=on_start, on_done=on_done)
@@ -53,6 +57,7 @@ def check(
     with f.report_out():
         if json_out:
             document = gate.summary(results)
+            document["skipped"] = [{"source": source, "reason": reason} for source, reason in skipped]
             if invalid:  # the failure document of every command, for the first spec that is invalid
                 first = SehbError(invalid[0].error or "", source=invalid[0].source)
                 first.exit_code = ExitCode(invalid[0].error_code or ExitCode.BAD_INPUT)
@@ -63,6 +68,28 @@ def check(
     if invalid:
         raise typer.Exit(int(ExitCode.BAD_INPUT))
     raise typer.Exit(int(ExitCode.OK if all(r.passed for r in results) else ExitCode.CHECK_FAILED))
+
+
+def _specs(paths: list[str]) -> tuple[list[str], list[tuple[str, str]]]:
+    """The files to gate, and those skipped with the reason: a file a folder or a glob gives that is
+    an events file of ``sehb fit --data`` by its tables (:func:`sehb_cli.io.events_file`, the test
+    by which the gate refuses one named itself); one that cannot be read is gated (and invalid)."""
+    from sehb_cli import io
+
+    files: list[str] = []
+    skipped: list[tuple[str, str]] = []
+    for path, named in io.expand_paths(paths):
+        kind = None
+        if not named:
+            try:
+                kind = io.events_file(io.read_toml(Path(path)))
+            except SehbError:  # unreadable, or not TOML: the gate says why
+                kind = None
+        if kind is None:
+            files.append(path)
+        else:
+            skipped.append((path, kind))
+    return files, skipped
 
 
 class _progress:

@@ -12,8 +12,25 @@ from sehb_cli.views.common import controller_text, notes
 
 
 def _gain_or_none(gain: float) -> str:
-    """A gain, or "none" where no gain was found (K_perf: nothing settles in time below K_max)."""
+    """A gain, or "none" where no gain was found (K_perf: nothing settles in time below K_max,
+    said in words under the table by :func:`_none_in_time`)."""
     return f"{gain:.3g}" if math.isfinite(gain) else "none"
+
+
+def _none_in_time(candidate, settling_time: float) -> str:
+    """What "K_perf none" means for one controller: the gains searched, the requirement none of
+    them meets, the cases that met it at no gain, and the gain chosen instead."""
+    from sehb_cli.tune import NONE_IN_TIME_MARGIN, PERF_SEARCH
+
+    low, high = candidate.perf_search
+    cases = "; ".join(candidate.not_in_time[:3])
+    where = f" (not in time: {cases})" if cases else ""
+    return (
+        f"{candidate.label.split(' K')[0]}, K_perf none: no gain from {low:.3g} to {high:.3g} 1/N "
+        f"(K_max / {PERF_SEARCH[0]:g} to K_max / {PERF_SEARCH[1]:g}) settles within {settling_time:g} s "
+        f"and stays steady in every case checked{where}; K is then K_max / {NONE_IN_TIME_MARGIN:g} "
+        "(K/K_perf and K_max/K_perf: -)"
+    )
 
 
 def render_tune(console: Console, result, source: str) -> None:
@@ -78,6 +95,9 @@ def render_tune(console: Console, result, source: str) -> None:
     for name, values in rows:
         table.add_row(name, *values)
     console.print(table)
+    for c in result.candidates:
+        if not math.isfinite(c.gain_perf):
+            console.print(_none_in_time(c, result.settling_time))
     notes(console, result.notices)
     chosen = result.chosen
     style = "bold green" if chosen.feasible else "bold red"
