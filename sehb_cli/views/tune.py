@@ -19,7 +19,7 @@ def _gain_or_none(gain: float) -> str:
 
 def _none_in_time(candidate, settling_time: float) -> str:
     """What "K_perf none" means for one controller: the gains searched, the requirement none of
-    them meets, the cases that met it at no gain, and the gain chosen instead."""
+    them meets, the cases that settled in time at no gain searched, and the gain chosen instead."""
     from sehb_cli.tune import NONE_IN_TIME_MARGIN, PERF_SEARCH
 
     low, high = candidate.perf_search
