@@ -320,3 +320,20 @@ def test_tune_json_takes_numpy_values():
     candidate = _candidate("fixed P gain", np.float64(1.0e-3), [])
     json.dumps(finite(candidate.to_dict()))
     assert type(candidate.feasible) is bool
+
+
+def test_tune_says_when_each_case_settles_at_some_gain_but_none_at_all():
+    """As for the printed prototype's fixed gain: no case fails at every gain searched, yet no gain
+    settles them all; the line says so instead of naming no case."""
+    from types import SimpleNamespace
+
+    from rich.console import Console
+
+    from sehb_cli.views.tune import render_tune
+
+    none = _candidate("fixed P gain", math.inf, [])
+    result = SimpleNamespace(settling_time=0.5, candidates=[none], chosen=none, notices=[])
+    console = Console(record=True, width=80)
+    render_tune(console, result, "spec.toml")
+    text = " ".join(console.export_text().split())
+    assert "in every case checked (each case does at some gain, no gain in all); K is then" in text

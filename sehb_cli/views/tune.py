@@ -24,7 +24,7 @@ def _none_in_time(candidate, settling_time: float) -> str:
 
     low, high = candidate.perf_search
     cases = "; ".join(candidate.not_in_time[:3])
-    where = f" (not in time: {cases})" if cases else ""
+    where = f" (not in time: {cases})" if cases else " (each case does at some gain, no gain in all)"
     return (
         f"{candidate.label.split(' K')[0]}, K_perf none: no gain from {low:.3g} to {high:.3g} 1/N "
         f"(K_max / {PERF_SEARCH[0]:g} to K_max / {PERF_SEARCH[1]:g}) settles within {settling_time:g} s "
