@@ -7,7 +7,8 @@
   :func:`sehb_cli.stability.check`) and a performance lower bound K_perf, the least gain whose step
   at every decisive point and at the steps of ``sehb check`` is steady and within the settling time;
   the gain chosen is their geometric mean, which gives equal margins both ways
-  (K / K_perf = K_max / K), or the largest gain found steady in time where that is lower;
+  (K / K_perf = K_max / K), or the largest gain found steady in time where that is lower, or
+  K_max / 1.25 where no gain searched (K_max / 40 to K_max / 1.1) settles in time;
 * a gain scheduled on the friction coefficient estimated from the measured pressures,
   K(mu_hat) = K_ref mu_ref / mu_hat (see :mod:`sehb_cli.model.core`): the loop gain grows with mu
   (G = 2 mu A_BA / i_L), so the schedule holds it and the verified range of K_ref is wider. mu_ref

@@ -177,5 +177,6 @@ def test_a_folder_skips_an_events_file_and_gates_the_rest(sehb, tmp_path):
     alone = sehb("check", folder)
     assert alone.code == ExitCode.BAD_INPUT
     assert alone.err.strip().splitlines()[-1] == (
-        f"error: {folder}: no spec file to check, only events files of sehb fit"
+        f"error: {folder}: no spec file to check, only events files of sehb fit (skipped); expected a "
+        "vehicle spec or a train file"
     )

@@ -40,7 +40,10 @@ def check(
         for source, reason in skipped:
             err.print(f"note: {source}: skipped, {reason}, not a vehicle spec", markup=False, soft_wrap=True)
         if not files:
-            raise SehbError(f"{' '.join(paths)}: no spec file to check, only events files of sehb fit")
+            raise SehbError(
+                f"{' '.join(paths)}: no spec file to check, only events files of sehb fit (skipped); "
+                "expected a vehicle spec or a train file"
+            )
         f.watch_compiles()
         with _progress(len(files)) as (on_start, on_done):
             results = gate.evaluate_many(files, jobs, on_start=on_start, on_done=on_done)
