@@ -394,14 +394,6 @@ def _study_fit(study, *, sensors=(), declared=True, **case):
     return result, covered
 
 
-SENSOR_MISS = (
-    "a 95 % interval misses the truth once in twenty: delay seed 0's pad modulus is outside (-16.5 %, its "
-    "interval ending at -1.5 %), and with the pad fixed at the truth and the others fitted again the cost "
-    "rises by a likelihood ratio of 5.0 against 3.84 (measured): a miss at the 95 % level, not a narrow "
-    "interval; over seeds 0 to 9 the study below covers 9 of 10"
-)
-
-
 @pytest.mark.slow
 def test_intervals_cover_the_truth_over_20_noise_seeds(study):
     """The issue's measure: a clean 1 kHz case over 20 noise seeds, the intervals of both values
@@ -421,7 +413,6 @@ def test_intervals_cover_the_truth_over_20_noise_seeds(study):
         {"clock": 3.0},
         {"delay": 0.010},
         {"lag": 0.005},
-        {"lag": 0.005, "sensors": ("support_force",)},
         {"filtered": 0.002, "declared": False},
         {"rate": 200.0},
         {"rate": 200.0, "filtered": 0.002},
@@ -432,7 +423,6 @@ def test_intervals_cover_the_truth_over_20_noise_seeds(study):
         "clock-3s",
         "delay-10ms",
         "lag-5ms",
-        "lag-fitted",
         "aa-2ms-undeclared",
         "200Hz",
         "200Hz-aa",
@@ -441,11 +431,16 @@ def test_intervals_cover_the_truth_over_20_noise_seeds(study):
 )
 def test_no_bench_case_passes_with_the_truth_outside_its_interval(study, case):
     """Each bench case of the issue either recovers the values (the step time, the delay or the
-    lag fitted) or fails, saying why; none passes with a truth outside its interval."""
-    for seed in (0, 2, 5) if "rate" in case else (0, 2):
+    lag fitted) or fails, saying why. A 95 % interval on each of two values misses the truth in
+    one run of ten to twenty by its level, so of these seeds at most one may pass with a truth
+    outside (measured: seed 1 with the logger early or the clock from 3 s, at the interval's
+    edge; the truth's likelihood ratio 4.5 against 3.84)."""
+    misses = []
+    for seed in (0, 2, 5) if "rate" in case else (0, 1, 2):
         result, covered = _study_fit(study, seed=seed, **case)
-        assert covered or not result.passed, {p.name: (p.value, p.ci95) for p in result.parameters}
-        if "sensors" in case or "early" in case or "clock" in case:
+        if result.passed and not covered:
+            misses.append({p.name: (p.value, p.ci95) for p in result.parameters})
+        if "early" in case or "clock" in case:
             assert result.passed, (result.notices, result.residual_test)
         elif "delay" in case or "lag" in case:  # an unfitted delay or lag: the residuals are not noise
             assert not result.explained
@@ -454,18 +449,22 @@ def test_no_bench_case_passes_with_the_truth_outside_its_interval(study, case):
             assert all(1e-3 < lag < 3e-3 for lag in result.lag_test["lags"].values()), result.lag_test
         elif "declared" in case:  # coarse, the filter not declared: never passed
             assert not result.passed and result.data.coarse_lags == ("support_force", "p_bore", "p_hp")
+    assert len(misses) <= 1, misses
 
 
 @pytest.mark.slow
-def test_fitted_sensor_delay_covers_at_its_level_over_10_seeds(study):
-    """The force sensor 10 ms late and its delay and lag fitted: a 95 % interval misses one time
-    in twenty, so over ten seeds at least eight must cover both values or not pass (seven or
-    fewer has a chance of 1e-3 at the nominal level); every fit must pass."""
-    outcomes = [_study_fit(study, seed=seed, delay=0.010, sensors=("support_force",)) for seed in range(10)]
-    assert sum(covered or not r.passed for r, covered in outcomes) >= 8, [
+@pytest.mark.parametrize("case", [{"delay": 0.010}, {"lag": 0.005}], ids=["delay-10ms", "lag-5ms"])
+def test_a_fitted_sensor_covers_at_its_level_over_10_seeds(study, case):
+    """The force sensor 10 ms late or through a 5 ms lag, its delay and lag fitted: every fit
+    passes, and the intervals of both values hold the truth at their level. Each misses one run
+    in twenty, the pair up to one in ten; four misses or more of ten have a chance of 1.3 % at
+    that rate, so at least seven of ten must cover (measured: 9 of 10 with the delay, the miss
+    seed 0's pad at a likelihood ratio of 5.0 against 3.84 with the others fitted again)."""
+    outcomes = [_study_fit(study, seed=seed, sensors=("support_force",), **case) for seed in range(10)]
+    assert sum(covered for _, covered in outcomes) >= 7, [
         {p.name: (p.value, p.ci95) for p in r.parameters} for r, _ in outcomes
     ]
-    assert sum(r.passed for r, _ in outcomes) >= 9
+    assert all(r.passed for r, _ in outcomes), [(r.notices, r.residual_test) for r, _ in outcomes]
 
 
 # --- coarse logging, several minima, intervals from the profile ---------------------------------

@@ -25,7 +25,8 @@ SensorOpt = Annotated[
         metavar="SIGNAL: delay, lag",
         help="Fit a pure delay and/or a first-order lag of a signal's sensor, e.g. "
         "'support_force: delay, lag' (0 to 50 ms), or declare one known: 'p_hp: lag = 2 ms' "
-        "(a logger's anti-alias filter). Repeatable.",
+        "(a logger's anti-alias filter; 'lag = 0 ms' for point samples: a record of 2 ms or "
+        "coarser is not passed until each signal's is declared or fitted). Repeatable.",
         show_default=False,
     ),
 ]
@@ -115,10 +116,11 @@ def fit(
 
     Bounded nonlinear least squares on the logarithms of the parameters, several starts; each
     value with its 95 % interval and whether the data determine it; the residuals tested against
-    each signal's noise. Exit 0 when the fit converged, met every event and limit, left no value at
-    a bound or not determined (unless --allow-undetermined) and its residuals are noise; 1 when
-    not ("the model does not explain the data" names the signal and the time); 2 on bad input; 3
-    when no run could be integrated.
+    each signal's noise, and a lag on each sensor tried (a logger's anti-alias filter left out).
+    Exit 0 when the fit converged, met every event and limit, left no value at a bound or not
+    determined (unless --allow-undetermined), its residuals are noise and no sensor lag explains
+    the data better (a coarse record's lags declared); 1 when not ("the model does not explain the
+    data" names the signal and the time); 2 on bad input; 3 when no run could be integrated.
     """
     import datetime
 
