@@ -954,7 +954,7 @@ def _with_coarse_lags(data: FitData) -> FitData:
     optimum nor a fitted lag tells it reliably from point samples: the cost has narrow valleys
     side by side, and which one the search ends in decides (docs/fit.md). ``lag = 0 ms``
     declares point samples."""
-    if sample_interval(data) < COARSE_LOGGING:
+    if sample_interval(data) < COARSE_LOGGING * (1.0 - 1e-6):  # 500 Hz read from a text clock
         return data
     lagged = {s.signal for s in data.sensors if s.lag or s.known_lag is not None}
     coarse = tuple(s.signal for s in data.series if s.signal not in lagged)

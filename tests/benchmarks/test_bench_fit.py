@@ -4,7 +4,8 @@
     python -m pytest tests/benchmarks/test_bench_fit.py -m benchmark -s -n 0
 
 Synthetic data: the prototype's step with four values changed, support_force and p_bore sampled
-every 2 ms with 1 % Gaussian noise of their range. The fit runs as `sehb fit` runs a CSV: the step
+every 2 ms with 1 % Gaussian noise of their range, declared point samples (`lag = 0 ms`: a record
+of 2 ms is not passed until its anti-alias lags are declared). The fit runs as `sehb fit` runs a CSV: the step
 time fitted on the data's clock (``auto_step``, the CLI's default), each signal's noise estimated,
 the continuation, the profiles of each value; it starts from twice the known values and takes 3
 starts (the start, then the best of a 32-point screen). Like with like: the time of one model run
@@ -19,7 +20,7 @@ import time
 import numpy as np
 import pytest
 
-from sehb_cli.fit import FitData, Series, fit
+from sehb_cli.fit import FitData, Sensor, Series, fit
 from sehb_cli.fitdata import parse_parameter
 from sehb_cli.io import load_spec
 from sehb_cli.model.brake import INDEX
@@ -45,7 +46,8 @@ def test_four_parameters_from_two_times_off():
         values = truth.signals[name] if name in truth.signals else truth.states[:, INDEX[name]]
         t, v = truth.t[::20], values[::20]
         series.append(Series(name, t, v + 0.01 * np.ptp(v) * rng.standard_normal(len(v))))
-    data = FitData(5000.0, 0.6, series=tuple(series), auto_step=True)
+    points = tuple(Sensor(s.signal, known_lag=0.0) for s in series)
+    data = FitData(5000.0, 0.6, series=tuple(series), auto_step=True, sensors=points)
     start = _spec_with(spec, list(KNOWN), [2.0 * v for v in KNOWN.values()])
     params = [parse_parameter(n, start) for n in KNOWN]
     began, cpu = time.perf_counter(), time.process_time()
