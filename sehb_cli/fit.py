@@ -1760,6 +1760,8 @@ def _identified(
         if min(theta[i] - lo[i], hi[i] - theta[i]) < 1e-3
         # a delay or lag of 0 is no bound reached: there is none
         and not (i >= n_p and entries[i][2] == 0.0 and theta[i] - lo[i] < 1e-3)
+        # nor is a value's that the model leaves free (a combination): it lies anywhere along it
+        and not any(abs(row[i]) > 1e-3 for row in null)
     ]
     if at_bound:
         notices.append(f"at a bound: {', '.join(at_bound)} (widen the bounds, or the model lacks something)")
