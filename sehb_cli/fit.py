@@ -1979,6 +1979,15 @@ def calibration_table(result: FitResult, date: str, tool: str) -> dict[str, Any]
     undetermined = [p.name for p in result.parameters if p.kind == "spec" and not p.identifiable]
     if undetermined:
         table["not_determined"] = undetermined
+    if result.lag_test is not None:
+        test = result.lag_test
+        table["sensor_lag_test"] = {
+            "likelihood_ratio": round(test["likelihood_ratio"], 4),
+            "limit": round(test["limit"], 4),
+            "passed": test["passed"],
+        }
+    if result.data.coarse_lags:
+        table["anti_alias_undeclared"] = list(result.data.coarse_lags)
     measurement = {
         p.name: f"{p.value * 1e3:.4g} ms (95 %: {p.ci95[0] * 1e3:.4g} to {p.ci95[1] * 1e3:.4g} ms)"
         + ("" if p.identifiable else f", not determined: {p.reason}")
