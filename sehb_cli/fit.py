@@ -1760,6 +1760,8 @@ def _identified(
         if min(theta[i] - lo[i], hi[i] - theta[i]) < 1e-3
         # a delay or lag of 0 is no bound reached: there is none
         and not (i >= n_p and entries[i][2] == 0.0 and theta[i] - lo[i] < 1e-3)
+        # nor is a value's that the model leaves free (a combination): it lies anywhere along it
+        and not any(abs(row[i]) > 1e-3 for row in null)
     ]
     if at_bound:
         notices.append(f"at a bound: {', '.join(at_bound)} (widen the bounds, or the model lacks something)")
@@ -1977,6 +1979,15 @@ def calibration_table(result: FitResult, date: str, tool: str) -> dict[str, Any]
     undetermined = [p.name for p in result.parameters if p.kind == "spec" and not p.identifiable]
     if undetermined:
         table["not_determined"] = undetermined
+    if result.lag_test is not None:
+        test = result.lag_test
+        table["sensor_lag_test"] = {
+            "likelihood_ratio": round(test["likelihood_ratio"], 4),
+            "limit": round(test["limit"], 4),
+            "passed": test["passed"],
+        }
+    if result.data.coarse_lags:
+        table["anti_alias_undeclared"] = list(result.data.coarse_lags)
     measurement = {
         p.name: f"{p.value * 1e3:.4g} ms (95 %: {p.ci95[0] * 1e3:.4g} to {p.ci95[1] * 1e3:.4g} ms)"
         + ("" if p.identifiable else f", not determined: {p.reason}")
