@@ -141,8 +141,8 @@ SENSOR_BOUNDS = (0.0, 0.05)
 """Bounds of a fitted sensor delay or lag, [s]."""
 LAG_TEST_P = 1e-3
 """Chance that the sensor-lag test (:func:`_lag_test`) refuses a fit whose model is right: its
-likelihood ratio is compared with chi^2(1 - p, k), k the signals tested (the residual test's own
-limits are near 1e-4 each, a handful of them)."""
+likelihood ratio is compared with chi^2(1 - p, 1) (the residual test's own limits are near 1e-4
+each, a handful of them)."""
 COARSE_LOGGING = 2e-3
 """A sample interval, [s], from which a logger's anti-alias lag is a fair part of a sample (500 Hz
 and coarser): a lag not declared is fitted (:func:`_with_coarse_lags`)."""
@@ -641,8 +641,8 @@ class Problem:
                 t0 = v
             elif s.kind == "delay":
                 delay[s.signal] = v
-            else:
-                lag[s.signal] = v
+            else:  # one lag may stand for several signals' (the sensor-lag test's, "a, b")
+                lag.update(dict.fromkeys(s.signal.split(", "), v))
         return t0, delay, lag
 
     def simulated(self, outcome: Outcome, s: Series, x: np.ndarray) -> np.ndarray:
@@ -1175,16 +1175,18 @@ def fit(
 
 def _lag_test(main: Objective, theta: np.ndarray, cost: float, s2: float) -> dict[str, Any] | None:
     """Whether a first-order lag on the sensors the fit gives none (a logger's anti-alias filter
-    that was not declared, a sensor's own response) explains the data better than the model the
-    user fitted: the local fit from the optimum with a lag of each such signal added, from no lag
-    and from half the record's sample interval, and the likelihood ratio of the two nested models,
-    (SSR - SSR_lag) / s^2 with s^2 the fit's own, against chi^2(1 - :data:`LAG_TEST_P`, k), k the
-    lags added (S. S. Wilks, *Ann. Math. Statist.* 9, 1938, 60-62: twice the log-likelihood ratio
-    of nested models is chi^2 with k degrees of freedom; for Gaussian noise that is the drop of
-    SSR / sigma^2). A 2 ms lag left out at 1 kHz leaves residuals that look like noise and moves
-    the values well beyond their intervals (docs/fit.md). None where every signal has its lag,
-    declared or fitted (on a coarse record the fit gives each one, :func:`_with_coarse_lags`:
-    there the lagged model's minimum lies in another valley, which a local test does not reach)."""
+    that was not declared) explains the data better than the model the user fitted: the local fit
+    from the optimum with one lag added, common to every such signal (one logger, one filter; a
+    lag on one channel alone shows in its residuals, the residual test's), from no lag and from
+    half the record's sample interval, and the likelihood ratio of the two nested models,
+    (SSR - SSR_lag) / s^2 with s^2 the fit's own, against chi^2(1 - :data:`LAG_TEST_P`, 1)
+    (S. S. Wilks, *Ann. Math. Statist.* 9, 1938, 60-62: twice the log-likelihood ratio of nested
+    models is chi^2 with as many degrees of freedom as the larger has more parameters; for
+    Gaussian noise that is the drop of SSR / sigma^2). A 2 ms lag left out at 1 kHz leaves
+    residuals that look like noise and moves the values well beyond their intervals
+    (docs/fit.md). None where every signal has its lag, declared or fitted (on a coarse record
+    the fit gives each one, :func:`_with_coarse_lags`: there the lagged model's minimum lies in
+    another valley, which a local test does not reach)."""
     from scipy import stats
 
     problem, evaluator = main.problem, main.evaluator
@@ -1193,37 +1195,34 @@ def _lag_test(main: Objective, theta: np.ndarray, cost: float, s2: float) -> dic
     tested = [s.signal for s in data.series if s.signal not in lagged]
     if not tested or s2 <= 0:
         return None
-    k = len(tested)
-    lo_s, hi_s = (b / TIME_UNIT for b in SENSOR_BOUNDS)
-    extra = [Structural(f"sensor.{sig}.lag", "lag", sig, 0.0, *SENSOR_BOUNDS) for sig in tested]
+    common = Structural("sensors.lag", "lag", ", ".join(tested), 0.0, *SENSOR_BOUNDS)
     objective = Objective(
         evaluator,
-        Problem(data, [*problem.structurals, *extra], problem.noise),
-        np.concatenate([main.lo, np.full(k, lo_s)]),
-        np.concatenate([main.hi, np.full(k, hi_s)]),
+        Problem(data, [*problem.structurals, common], problem.noise),
+        np.append(main.lo, SENSOR_BOUNDS[0] / TIME_UNIT),
+        np.append(main.hi, SENSOR_BOUNDS[1] / TIME_UNIT),
     )
     half = float(np.clip(0.5 * sample_interval(data), 2 * LAG_TEST_LEAST, 1e-2)) / TIME_UNIT
     solutions = []
     for start in (0.0, half):
         try:
-            solutions.append(objective.local(np.concatenate([theta, np.full(k, start)])))
+            solutions.append(objective.local(np.append(theta, start)))
         except (IntegrationError, SpecError):  # a value the data leave free wandered off the spec
             continue
     if not solutions:
         return None
     best = min(solutions, key=lambda sol: float(sol.cost))
-    lags = {sig: float(v) * TIME_UNIT for sig, v in zip(tested, best.x[-k:], strict=True)}
+    lag = float(best.x[-1]) * TIME_UNIT
     ratio = max(0.0, 2.0 * (cost - float(best.cost)) / s2)
-    limit = float(stats.chi2.ppf(1.0 - LAG_TEST_P, k))
-    lagging = max(lags.values()) >= LAG_TEST_LEAST
+    limit = float(stats.chi2.ppf(1.0 - LAG_TEST_P, 1))
     return {
         "signals": tested,
-        "lags": lags,
+        "lag": lag,
         "likelihood_ratio": ratio,
-        "dof": k,
+        "dof": 1,
         "limit": limit,
-        "p_value": float(stats.chi2.sf(ratio, k)),
-        "passed": bool(ratio <= limit or not lagging),
+        "p_value": float(stats.chi2.sf(ratio, 1)),
+        "passed": bool(ratio <= limit or lag < LAG_TEST_LEAST),
     }
 
 

@@ -279,8 +279,9 @@ def test_a_sensor_delay_is_named_as_a_misfit_then_fitted(sehb, bench, tmp_path):
 def test_an_anti_alias_lag_left_out_is_found_by_the_lag_test(sehb, bench, tmp_path):
     """Each signal through a 2 ms lag before it is sampled at 1 kHz (a logger's filter) and no
     lag declared: the residuals look like noise, but the value would come out 1.7 % low, outside
-    its +-0.5 % interval (measured, seed 1). The sensor-lag test fits a lag on each sensor,
-    finds about 2 ms at a likelihood ratio far beyond its limit, and the fit exits 1 saying so."""
+    its +-0.5 % interval (measured, seed 1). The sensor-lag test fits one lag common to the
+    sensors, finds about 2 ms at a likelihood ratio far beyond its limit, and the fit exits 1
+    saying so."""
     import re
 
     _, response = bench
@@ -290,8 +291,8 @@ def test_an_anti_alias_lag_left_out_is_found_by_the_lag_test(sehb, bench, tmp_pa
     assert r.code == 1, r.out
     said = " ".join(r.out.split())
     assert "the model does not explain the data (a sensor lag left out)" in said, said[-1500:]
-    found = re.search(r"with a lag on each sensor \(support_force ([\d.]+) ms, p_bore ([\d.]+) ms\)", said)
-    assert found and all(1.5 < float(v) < 2.5 for v in found.groups()), said[-1500:]
+    found = re.search(r"with a lag of ([\d.]+) ms on support_force, p_bore the likelihood", said)
+    assert found and 1.5 < float(found.group(1)) < 2.5, said[-1500:]
     ratio, limit = re.search(r"likelihood ratio is ([\d.]+) against ([\d.]+)", said).groups()
     assert float(ratio) > 3 * float(limit)
 
@@ -446,7 +447,7 @@ def test_no_bench_case_passes_with_the_truth_outside_its_interval(study, case):
             assert not result.explained
         elif "declared" in case and "rate" not in case:  # an anti-alias lag left out: the lag test
             assert not result.lag_test["passed"] and not result.explained, result.lag_test
-            assert all(1e-3 < lag < 3e-3 for lag in result.lag_test["lags"].values()), result.lag_test
+            assert 1e-3 < result.lag_test["lag"] < 3e-3, result.lag_test
         elif "declared" in case:  # coarse, the filter not declared: never passed
             assert not result.passed and result.data.coarse_lags == ("support_force", "p_bore", "p_hp")
     assert len(misses) <= 1, misses
@@ -477,13 +478,11 @@ def test_a_coarse_record_without_its_anti_alias_lag_declared_is_not_passed(sehb,
     asking for the logger's filter (or 'lag = 0 ms' for point samples)."""
     _, response = bench
     path = _bench_csv(tmp_path / "coarse.csv", response, seed=1, rate=200.0, t_end=0.3, filtered=0.002)
-    r, doc = _fit_bench(sehb, path)
-    assert r.code == 1, r.err
-    assert doc["anti_alias_undeclared"] == ["support_force", "p_bore"] and not doc["passed"]
-    assert {"sensor.support_force.lag", "sensor.p_bore.lag"} <= set(doc["measurement"])
     text = sehb("fit", "--data", path, "--step", "5000N", "--param", "accumulators.high_pressure_precharge",
                 "--starts", "1")  # fmt: skip
+    assert text.code == 1, text.err
     said = " ".join(text.out.split())
+    assert "sensor.support_force.lag" in said and "sensor.p_bore.lag" in said  # fitted, shown
     assert "no anti-alias lag declared for support_force, p_bore" in said, said[-1500:]
     assert "--sensor 'support_force: lag = 2 ms'" in said and "'lag = 0 ms' for point samples" in said
 
