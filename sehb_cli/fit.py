@@ -679,9 +679,23 @@ class Problem:
         return out
 
 
-def residual_test(t: np.ndarray, e: np.ndarray, noise: float, resolution: float) -> dict[str, Any]:
+def ratio_limit(samples: int) -> float:
+    """The largest RMS over the noise of residuals that are noise, [-]: :data:`RATIO_LIMIT`, and
+    where the noise was estimated from ``samples`` samples before the step (0: from the whole
+    record or given), widened for that estimate's own error: a standard deviation from n normal
+    samples has a relative standard error of 1 / sqrt(2 (n - 1)) (e.g. Ahn and Fessler, *Standard
+    errors of mean, variance, and standard deviation estimators*, 2003), and the limit allows the
+    estimate two of them low (20 samples: 2.2; 100: 1.75; 1000: 1.57)."""
+    if samples < 2:
+        return RATIO_LIMIT
+    return RATIO_LIMIT / max(0.5, 1.0 - 2.0 / math.sqrt(2.0 * (samples - 1)))
+
+
+def residual_test(
+    t: np.ndarray, e: np.ndarray, noise: float, resolution: float, limit: float = RATIO_LIMIT
+) -> dict[str, Any]:
     """Whether the residuals ``e`` (SI) of one signal at times ``t`` (from the step) are noise:
-    the RMS over the noise at most :data:`RATIO_LIMIT`; and white: the lag-1 autocorrelation
+    the RMS over the noise at most ``limit`` (:func:`ratio_limit`); and white: the lag-1 autocorrelation
     r1 sqrt(n) (Box and Jenkins, *Time Series Analysis*, 1976, Sec. 8.2: r1 of white noise has
     standard error 1 / sqrt(n)) and the mean over each of :data:`WINDOWS` windows over its
     standard error, each at most :data:`Z_LIMIT`. Residuals below twice the resolution are noise
@@ -705,7 +719,7 @@ def residual_test(t: np.ndarray, e: np.ndarray, noise: float, resolution: float)
         "worst_window": [float(t[w[0]]), float(t[w[-1]])],
         "worst_mean": float(e[w].mean()),
         "worst_z": float(z[worst]),
-        "passed": bool(ratio <= RATIO_LIMIT and not structured),
+        "passed": bool(ratio <= limit and not structured),
     }
 
 
@@ -1113,7 +1127,7 @@ def fit(
             profile,
         )  # fmt: skip
         quantile = _quantile(interval, dof)
-        profiled = [i for i in range(n_p) if results[i].identifiable and sigma[i] > 0]
+        profiled = [i for i in range(n) if results[i].identifiable and sigma[i] > 0]
         spread = np.max([np.abs(x - theta) for x, _ in solutions], axis=0)
         reach = np.clip(VALUE_PROFILE_SPREAD * spread, VALUE_PROFILE_REACH, VALUE_PROFILE_FARTHEST)
         profiles = _value_profiles(objective, theta, cost, jacobian, sigma, quantile, s2, profiled, reach)
@@ -1236,8 +1250,12 @@ def _tested(
         sim = problem.simulated(outcome, s, x)
         simulated[s.signal] = sim
         floor = NOISE_RESOLUTION * s.scale
-        entry = residual_test(s.t - t_step, sim - s.values, problem.noise[s.signal], floor)
-        entry["noise_source"] = levels[s.signal][1]
+        source = levels[s.signal][1]
+        n_pre = int(np.sum(s.t < t_step - 2e-3)) if source.startswith("before the step") else 0
+        limit = ratio_limit(n_pre)
+        entry = residual_test(s.t - t_step, sim - s.values, problem.noise[s.signal], floor, limit)
+        entry["noise_source"] = source
+        entry["rms_ratio_limit"] = limit
         tests[s.signal] = entry
     return tests, simulated
 
@@ -1408,8 +1426,9 @@ def _value_profiles(
     indices: Sequence[int],
     reach: np.ndarray,
 ) -> list[ValueProfile]:
-    """The profile likelihood of each value in ``indices`` (spec values, in log), both ways, out
-    to :data:`VALUE_PROFILE_MULTIPLES` of its half-width and at least ``reach`` (log units):
+    """The profile likelihood of each value in ``indices`` (spec values in log, the step time,
+    delays and lags in ms), both ways, out to :data:`VALUE_PROFILE_MULTIPLES` of its half-width
+    and at least ``reach``:
     the cost minimised over the other values at each fixed value (Bates and Watts 1988, Sec. 6.1;
     Venzon and Moolgavkar, *Appl. Statist.* 37, 1988: the profile's edge, not the linearisation's,
     makes the interval, and on each side separately). The march is sequential outwards, every
@@ -1515,7 +1534,7 @@ def _with_profiles(
     out = list(results)
     for pr in profiles:
         r = results[pr.index]
-        if not r.identifiable or r.kind != "spec":
+        if not r.identifiable:
             continue
         centre = theta[pr.index]
         half = quantile * float(sigma[pr.index])
@@ -1523,7 +1542,10 @@ def _with_profiles(
         up = max(half, pr.width.get(1.0, 0.0))
         if down <= half and up <= half:
             continue
-        raw = (math.exp(centre - down), math.exp(centre + up))
+        if r.kind == "spec":
+            raw = (math.exp(centre - down), math.exp(centre + up))
+        else:  # the step time, a delay or a lag: in milliseconds
+            raw = ((centre - down) * TIME_UNIT, (centre + up) * TIME_UNIT)
         ci = (max(raw[0], r.lower), min(raw[1], r.upper))
         spans = raw[0] <= r.lower and raw[1] >= r.upper
         out[pr.index] = dataclasses.replace(

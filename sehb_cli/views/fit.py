@@ -101,12 +101,16 @@ def misfit(result) -> list[str]:
             continue
         lo, hi = t["worst_window"]
         mean, unit = _scaled(t["worst_mean"], signal_units().get(signal, "1"))
+        limit = t.get("rms_ratio_limit", 1.5)
+        loud = t["rms_ratio"] > limit
         why = (
-            f"RMS {t['rms_ratio']:.2f} times its noise"
-            if t["rms_ratio"] > 1.5
-            else f"not white (lag-1 z {t['lag1_z']:.1f})"
+            f"RMS {t['rms_ratio']:.2f} times its noise" if loud else f"not white (lag-1 z {t['lag1_z']:.1f})"
         )
         hints = []
+        if loud and t["noise_source"] != "given (--noise)":
+            hints.append(
+                f"a noise estimate too low (noise {t['noise_source']}; --noise '{signal} = ...' if known)"
+            )
         if "step_at" not in fitted:
             hints.append("the step time (--step-at auto)")
         if f"sensor.{signal}.delay" not in sensors or f"sensor.{signal}.lag" not in sensors:
@@ -195,13 +199,18 @@ def _met(met: bool) -> Text:
 
 def profiled(result) -> list[str]:
     """The intervals read from each value's profile (the cost with the others re-optimised), each
-    side apart: how far below and above the value each reaches, in per cent."""
+    side apart: how far below and above the value each reaches, in per cent (a time in ms)."""
     lines = []
     for p in result.parameters:
-        if p.ci_method != "profile" or not p.identifiable or p.value <= 0:
+        if p.ci_method != "profile" or not p.identifiable:
             continue
-        below, above = 100 * (p.ci95[0] / p.value - 1), 100 * (p.ci95[1] / p.value - 1)
-        lines.append(f"  {p.name}: {below:+.3g} % / {above:+.3g} %{' (b)' if p.ci_at_bound else ''}")
+        bound = " (b)" if p.ci_at_bound else ""
+        if p.kind != "spec":  # a time: in milliseconds
+            below, above = 1e3 * (p.ci95[0] - p.value), 1e3 * (p.ci95[1] - p.value)
+            lines.append(f"  {p.name}: {below:+.3g} ms / {above:+.3g} ms{bound}")
+        elif p.value > 0:
+            below, above = 100 * (p.ci95[0] / p.value - 1), 100 * (p.ci95[1] / p.value - 1)
+            lines.append(f"  {p.name}: {below:+.3g} % / {above:+.3g} %{bound}")
     if lines:
         lines.insert(0, "intervals from the profile (the others re-optimised), below / above the value:")
     return lines
