@@ -2040,3 +2040,24 @@ def fitted_document(raw: dict[str, Any], result: FitResult, calibration: dict[st
         out.setdefault(section, {})[key] = quantity_text(p.value, p.unit)
     out["calibration"] = calibration
     return out
+
+
+def written_combinations(result: FitResult) -> list[str]:
+    """Where -o keeps the members of a determined combination at their start values (each is not
+    determined), what the written spec's combination is against the fitted one: the values
+    fitted beside them were fitted with the fitted combination, so the written spec does not
+    reproduce the data; one sentence per combination."""
+    start = {p.name: p.initial for p in result.parameters}
+    out = []
+    for c in result.combinations:
+        if not all(name in start for name in c["parameters"]):
+            continue
+        written = math.prod(start[n] ** e for n, e in zip(c["parameters"], c["exponents"], strict=True))
+        off = written / c["value"] - 1.0
+        if abs(off) > 1e-3:
+            out.append(
+                f"-o keeps {' and '.join(c['parameters'])} at their start values (neither is determined): "
+                f"their combination there is {off:+.1%} from the fitted one, so the written spec does not "
+                "reproduce the data; set them so that the combination is the fitted one"
+            )
+    return out

@@ -187,7 +187,7 @@ def read_series(path: Path, step_at: float = 0.0, signals: list[str] | None = No
         missing = [s for s in signals or [] if lower.get(s.lower(), s) not in seen]
         if missing:
             unknown = [s for s in missing if s.lower() not in lower]
-            what = "unknown signal" if unknown else "no column for"
+            what = "unknown signal" if unknown else "no column for it"
             raise SpecError(
                 f"{name}: --signal {', '.join(missing)}: {what} in this file; its columns are "
                 f"{', '.join(h for h in header[1:])}",
@@ -533,7 +533,11 @@ def parse_sensor(text: str) -> Sensor:
         raise UnitError(f"--sensor '{text}'; {expected}", field="--sensor")
     signals = {k.lower(): k for k in signal_units()}
     if name.lower() not in signals:
-        raise UnitError(f"--sensor '{text}': unknown signal '{name}'", field="--sensor")
+        raise UnitError(
+            f"--sensor '{text}': unknown signal '{name}'; expected a signal of the data, e.g. "
+            "support_force, p_bore, p_hp (the CSV's column names)",
+            field="--sensor",
+        )
     return Sensor(
         signals[name.lower()],
         delay="delay" in found and found["delay"] is None,

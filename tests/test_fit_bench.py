@@ -544,3 +544,40 @@ def test_the_profile_reads_each_side_and_finds_another_valley():
                            {1.0: 0.15, -1.0: 0.14})  # fmt: skip
     dips = profile.dips(2.0)
     assert len(dips) == 1 and dips[0][0] == 0.5 and dips[0][1] is points[2]
+
+
+def test_the_rms_limit_allows_for_a_noise_estimate_from_few_samples():
+    """A standard deviation from n normal samples is uncertain by 1 / sqrt(2 (n - 1)): the limit
+    of the RMS test allows it two of those low (20 samples: 2.2; many: 1.5), so that a right
+    model with 100 ms of rest logged at 200 Hz is not refused at 1.51."""
+    from sehb_cli.fit import RATIO_LIMIT, ratio_limit, residual_test
+
+    assert ratio_limit(0) == RATIO_LIMIT
+    assert ratio_limit(20) == pytest.approx(1.5 / (1 - 2 / 38**0.5), rel=1e-12)
+    assert ratio_limit(20) == pytest.approx(2.22, abs=0.01) and ratio_limit(10**6) == pytest.approx(
+        1.5, abs=0.01
+    )
+    rng = np.random.default_rng(5)
+    t = np.arange(0.0, 0.6, 5e-3)
+    e = rng.standard_normal(len(t))
+    scaled = e * 1.51 / np.sqrt(np.mean(e**2))  # white, 1.51 times the noise
+    assert not residual_test(t, scaled, 1.0, 1e-6)["passed"]
+    assert residual_test(t, scaled, 1.0, 1e-6, ratio_limit(20))["passed"]
+
+
+def test_a_spec_written_with_a_combination_kept_at_its_start_is_named():
+    """-o keeps both members of a determined combination at their start values; where that
+    combination is not the fitted one, the written spec does not reproduce the data, and the
+    notice says by how much."""
+    from types import SimpleNamespace
+
+    from sehb_cli.fit import written_combinations
+
+    members = [SimpleNamespace(name="valve.nominal_flow", initial=1.0e-4),
+               SimpleNamespace(name="valve.nominal_pressure_drop", initial=4.0e6)]  # fmt: skip
+    combo = {"parameters": ["valve.nominal_flow", "valve.nominal_pressure_drop"], "exponents": [1.0, -0.5]}
+    fitted = SimpleNamespace(parameters=members, combinations=[{**combo, "value": 1.0e-4 / 2e3 * 1.25}])
+    (said,) = written_combinations(fitted)
+    assert "-20.0% from the fitted one" in said and "does not reproduce the data" in said
+    same = SimpleNamespace(parameters=members, combinations=[{**combo, "value": 1.0e-4 / 2e3}])
+    assert written_combinations(same) == []

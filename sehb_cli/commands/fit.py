@@ -153,6 +153,10 @@ def fit(
             table = engine.calibration_table(
                 result, datetime.date.today().isoformat(), f"sehb {__version__} fit"
             )
+            kept = engine.written_combinations(result)
+            result.notices.extend(kept)
+            if kept:
+                table["warnings"] = kept
             io.write_toml(
                 output,
                 engine.fitted_document(frame.raw(spec), result, table),

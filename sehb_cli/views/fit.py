@@ -128,7 +128,7 @@ def lag_test_line(test: dict) -> str:
     """The sensor-lag test in one sentence: the lags that fit best, the likelihood ratio against
     its limit, and what it means."""
     said = (
-        f"sensor-lag test: with a lag of {test['lag'] * 1e3:.2g} ms on {', '.join(test['signals'])} "
+        f"sensor-lag test: with a lag of {round(test['lag'] * 1e3, 2):g} ms on {', '.join(test['signals'])} "
         "the likelihood ratio is "
         f"{test['likelihood_ratio']:.3g} against {test['limit']:.3g} (chi^2 of {test['dof']} degree"
         f"{'' if test['dof'] == 1 else 's'} of freedom, p {test['p_value']:.2g})"
