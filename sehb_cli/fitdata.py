@@ -145,6 +145,13 @@ def read_series(path: Path, step_at: float = 0.0, signals: list[str] | None = No
     known = signal_units()
     lower = {k.lower(): k for k in known}
     header = rows[0][1]
+    if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
+        sep = "semicolons" if ";" in header[0] else "tabs"
+        raise SpecError(
+            f"{name}: the header row '{header[0][:60]}' is one column split by {sep}; expected a "
+            "comma-separated file (export the log with commas, and points as decimal marks)",
+            source=name,
+        )
     parsed = []
     for i, cell in enumerate(header):
         match = _HEADER.match(cell)

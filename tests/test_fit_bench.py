@@ -90,6 +90,7 @@ def test_headers_in_any_case_and_unselected_columns_are_read(tmp_path, written):
     ("text", "args", "fragments"),
     [
         ('t [s],support_force [N]\n0,0\n0.1,"10\n0.2,20\n', (), ["row 3", "malformed CSV", "data.csv"]),
+        ("t [s];support_force [N]\n0;0\n0.1;10\n0.2;20\n", (), ["semicolons", "comma-separated"]),
         ("t [s],support_force [N]\n0,0\n0.1,1e300\n0.2,-1e300\n", (), ["row 3", "1e300", "finite"]),
         ("t [s],support_force [N]\n0,0\n0.1,inf\n0.2,20\n", (), ["row 3", "finite"]),
         (
@@ -581,3 +582,20 @@ def test_a_spec_written_with_a_combination_kept_at_its_start_is_named():
     assert "-20.0% from the fitted one" in said and "does not reproduce the data" in said
     same = SimpleNamespace(parameters=members, combinations=[{**combo, "value": 1.0e-4 / 2e3}])
     assert written_combinations(same) == []
+
+
+def test_many_fitted_quantities_list_their_strongest_correlations():
+    """More than four fitted quantities do not fit a matrix in 80 columns: the pairs of |r| 0.5
+    or more are listed, strongest first."""
+    from types import SimpleNamespace
+
+    from sehb_cli.views.fit import _correlated_pairs
+
+    names = ["a", "b", "c", "d", "e"]
+    c = np.eye(5)
+    c[1, 0] = c[0, 1] = -0.9
+    c[4, 2] = c[2, 4] = 0.6
+    c[3, 1] = c[1, 3] = 0.3
+    result = SimpleNamespace(parameters=[SimpleNamespace(name=n) for n in names], correlation=c)
+    lines = _correlated_pairs(result).plain.splitlines()
+    assert lines[1:] == ["  -0.90  b with a", "  +0.60  e with c"]

@@ -124,6 +124,27 @@ def misfit(result) -> list[str]:
     return lines
 
 
+CORRELATION_MATRIX_MOST = 4
+"""Most fitted quantities whose correlations are printed as a matrix (more: the strongest pairs)."""
+
+
+def _correlated_pairs(result) -> Text:
+    """The pairs of fitted quantities whose correlation is 0.5 or more in size, strongest first."""
+    names = [p.name for p in result.parameters]
+    c = result.correlation
+    pairs = sorted(
+        ((float(c[i, j]), names[i], names[j]) for i in range(len(names)) for j in range(i)
+         if np.isfinite(c[i, j]) and abs(c[i, j]) >= 0.5),
+        key=lambda item: -abs(item[0]),
+    )  # fmt: skip
+    text = Text("Correlation of the fitted values, |r| 0.5 or more:")
+    for r, a, b in pairs:
+        text.append(f"\n  {r:+.2f}  {a} with {b}")
+    if not pairs:
+        text.append(" none")
+    return text
+
+
 def lag_test_line(test: dict) -> str:
     """The sensor-lag test in one sentence: the lags that fit best, the likelihood ratio against
     its limit, and what it means."""
@@ -258,7 +279,9 @@ def render_fit(console: Console, result, source: str) -> None:
     if result.lag_test is not None:
         console.print(lag_test_line(result.lag_test), style="dim" if result.lag_test["passed"] else "red")
     n = len(result.parameters)
-    if n > 1:
+    if n > CORRELATION_MATRIX_MOST:  # a matrix of more columns does not fit 80: the strongest pairs
+        console.print(_correlated_pairs(result))
+    elif n > 1:
         corr = Table(
             title="Correlation of the fitted values", title_justify="left", show_edge=False, pad_edge=False
         )
