@@ -1865,22 +1865,25 @@ def _minima(
                 identifiable=r.identifiable and not spans,
                 reason=r.reason
                 or (
-                    "several minima of equal cost, in valleys apart: "
-                    + ", ".join(f"{v:.4g}" for v in values)
-                    + f" {r.unit}"
+                    "several minima of equal cost, in valleys apart: " + _in_units(values, r.unit)
                     if spans
                     else ""
                 ),
             )
         )
-    listed = "; ".join(
-        f"{name}: {', '.join(f'{v:.4g}' for v in values)}" for name, values in disagree.items()
-    )
+    units = {r.name: r.unit for r in results}
+    listed = "; ".join(f"{name}: {_in_units(values, units[name])}" for name, values in disagree.items())
     apart = [r.name for r in out if r.name in disagree and not r.identifiable]
     return out, [
         f"{len(equal) + 1} starts end at different values with costs equal within the noise ({listed}): "
         + (f"in valleys apart, not determined: {', '.join(apart)}" if apart else "the intervals span them")
     ]
+
+
+def _in_units(values: Sequence[float], si: str) -> str:
+    """Values of one quantity in the unit engineers read (:data:`DISPLAY_UNITS`): "3.8, 4.1 bar"."""
+    factor, unit = DISPLAY_UNITS.get(si, (1.0, "" if si == "1" else si.replace("**", "^")))
+    return (", ".join(f"{v / factor:.4g}" for v in values) + f" {unit}").rstrip()
 
 
 def _event_rms(outcome: Outcome, data: FitData) -> dict[str, float]:
