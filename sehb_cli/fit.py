@@ -1653,6 +1653,31 @@ def _covariance(
     return cov, finite, vt, sv_eff, seen
 
 
+def _traded_sensors(
+    results: list[ParameterResult], blind: np.ndarray, names: list[str]
+) -> list[ParameterResult]:
+    """Where a direction the data do not see is mostly a sensor's delay against its lag (nine
+    tenths of it or more: for a signal slower than both, a lag of tau reads as a delay of tau,
+    and their sum is what the data fix), the values it leaves not determined say so and what to
+    do: fit one of the two."""
+    out = list(results)
+    for row in blind:
+        top = np.argsort(-np.abs(row))[:2]
+        a, b = (names[k] for k in top)
+        signal = a.removeprefix("sensor.").rsplit(".", 1)[0]
+        pair = {a, b} == {f"sensor.{signal}.delay", f"sensor.{signal}.lag"}
+        if not pair or float(np.sum(row[top] ** 2)) < 0.9 * float(row @ row):
+            continue
+        reason = (
+            f"the data do not tell {signal}'s sensor delay from its lag (they trade against each other, "
+            f"the cost flat along delay - lag; their sum is fixed): fit one, --sensor '{signal}: lag'"
+        )
+        for k, r in enumerate(out):
+            if abs(row[k]) > 1e-3 and r.reason.startswith("the data do not see it"):
+                out[k] = dataclasses.replace(r, reason=reason)
+    return out
+
+
 def _results(
     entries: list[tuple[str, float, float, float, str, str]],
     theta: np.ndarray,
@@ -1763,6 +1788,7 @@ def _identified(
         (p.name, p.initial, p.lower, p.upper, p.unit, "spec") for p in parameters
     ] + [(s.name, s.initial, s.lower, s.upper, s.unit, s.kind) for s in structurals]
     results = _results(entries, theta, sigma, finite, null, quantile, interval, n_p)
+    results = _traded_sensors(results, vt[~seen], [e[0] for e in entries])
     notices: list[str] = []
     for i in range(n):
         partners = [

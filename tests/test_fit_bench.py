@@ -599,3 +599,20 @@ def test_many_fitted_quantities_list_their_strongest_correlations():
     result = SimpleNamespace(parameters=[SimpleNamespace(name=n) for n in names], correlation=c)
     lines = _correlated_pairs(result).plain.splitlines()
     assert lines[1:] == ["  -0.90  b with a", "  +0.60  e with c"]
+
+
+def test_a_sensor_delay_traded_against_its_lag_is_named_with_what_to_do():
+    """A direction the data do not see that is a sensor's delay against its lag (the delay at
+    its bound 0, the lag 5 ms): the values it leaves not determined say so and to fit one of
+    the two; a direction of other values keeps the general reason."""
+    from sehb_cli.fit import ParameterResult, _traded_sensors
+
+    names = ["pads.lining_modulus", "step_at", "sensor.support_force.delay", "sensor.support_force.lag"]
+    blind = "the data do not see it (a direction of J without gain; the cost is flat along it)"
+    results = [ParameterResult(name=n, value=1.0, ci95=(0.0, 2.0), initial=1.0, lower=0.0, upper=2.0,
+                               unit="s", identifiable=False, reason=blind) for n in names]  # fmt: skip
+    traded = _traded_sensors(results, np.array([[-0.012, 0.01, 0.657, -0.754]]), names)
+    assert all("do not tell support_force's sensor delay from its lag" in r.reason for r in traded)
+    assert all("--sensor 'support_force: lag'" in r.reason for r in traded)
+    other = _traded_sensors(results, np.array([[0.7, 0.7, 0.1, 0.1]]), names)
+    assert [r.reason for r in other] == [blind] * 4
