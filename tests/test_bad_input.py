@@ -903,6 +903,20 @@ def test_an_interrupt_lost_in_a_finaliser_still_ends_the_command_as_interrupted(
     one_error_line(result, "interrupted (SIGTERM)" if interrupt == "Terminated" else "interrupted (Ctrl-C)")
 
 
+def _with_sitecustomize(tmp_path, code: str, *args: str, cwd=None):
+    """``python -m sehb_cli ARGS`` with ``code`` as its sitecustomize (run at the interpreter's
+    start, before the package loads)."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "sitecustomize.py").write_text(code, encoding="utf-8")
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
+    command = [sys.executable, "-m", "sehb_cli", *args]
+    return subprocess.run(command, capture_output=True, text=True, timeout=60, env=env, cwd=cwd)
+
+
 @pytest.mark.parametrize(
     "module",
     ["typer", "typer._adapters", "sehb_cli.io"],
@@ -913,11 +927,7 @@ def test_ctrl_c_while_a_class_is_built_is_an_interrupt_not_an_internal_error(tmp
     3.11 as a RuntimeError caused by the KeyboardInterrupt: it was exit 4, "internal error ...
     Error calling __set_name__ on 'cached_property' instance" (the replay, a Ctrl-C 0.3 s into
     `sehb sweep`). Raised here inside the import of ``module``, from a sitecustomize."""
-    import os
-    import subprocess
-    import sys
-
-    (tmp_path / "sitecustomize.py").write_text(
+    code = (
         "import sys\n"
         "class Interrupting:\n"
         "    def __set_name__(self, owner, name):\n"
@@ -926,13 +936,9 @@ def test_ctrl_c_while_a_class_is_built_is_an_interrupt_not_an_internal_error(tmp
         "    def find_spec(self, name, path=None, target=None):\n"
         f"        if name == {module!r}:\n"
         "            type('Built', (), {'field': Interrupting()})\n"
-        "sys.meta_path.insert(0, Finder())\n",
-        encoding="utf-8",
+        "sys.meta_path.insert(0, Finder())\n"
     )
-    root = Path(__file__).resolve().parents[1]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
-    command = [sys.executable, "-m", "sehb_cli", "size"]
-    proc = subprocess.run(command, capture_output=True, text=True, timeout=60, env=env, cwd=tmp_path)
+    proc = _with_sitecustomize(tmp_path, code, "size", cwd=tmp_path)
     assert (proc.returncode, proc.stderr) == (130, "error: interrupted (Ctrl-C)\n")
 
 
@@ -940,19 +946,11 @@ def test_a_sigterm_after_the_answer_leaves_the_commands_exit_code(tmp_path):
     """A `kill` while the interpreter tears down, the report complete: the command's code stands
     (was: "Exception ignored in atexit callback ... Terminated" from the handler, or, later in the
     teardown, death by SIGTERM, 143 in a shell). The SIGTERM is sent from the last exit handler."""
-    import os
-    import subprocess
-    import sys
-
-    (tmp_path / "sitecustomize.py").write_text(
+    code = (
         "import atexit, os, signal, time\n"
-        "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGTERM), time.sleep(0.2)))\n",
-        encoding="utf-8",
+        "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGTERM), time.sleep(0.2)))\n"
     )
-    root = Path(__file__).resolve().parents[1]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
-    command = [sys.executable, "-m", "sehb_cli", "size", str(METRO)]
-    proc = subprocess.run(command, capture_output=True, text=True, timeout=60, env=env)
+    proc = _with_sitecustomize(tmp_path, code, "size", str(METRO))
     assert (proc.returncode, proc.stderr) == (0, "")
     assert "all" in proc.stdout.splitlines()[-1]
 
@@ -964,24 +962,15 @@ def test_ctrl_c_inside_a_string_exec_still_exits_130_under_python_m(tmp_path, mo
     after the one line (4 of 40 real Ctrl-Cs 0.1 to 0.35 s after the start). The interrupt is
     raised by a string exec inside the import of ``module``, from a sitecustomize, so that the
     command runs as ``python -m sehb_cli``."""
-    import os
-    import subprocess
-    import sys
-
-    (tmp_path / "sitecustomize.py").write_text(
+    code = (
         "import sys\n"
         "class Finder:\n"
         "    def find_spec(self, name, path=None, target=None):\n"
         f"        if name == {module!r}:\n"
         "            exec('raise KeyboardInterrupt', {})\n"
-        "sys.meta_path.insert(0, Finder())\n",
-        encoding="utf-8",
+        "sys.meta_path.insert(0, Finder())\n"
     )
-    root = Path(__file__).resolve().parents[1]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)]))
-    proc = subprocess.run(
-        [sys.executable, "-m", "sehb_cli", "size"], capture_output=True, text=True, timeout=60, env=env
-    )
+    proc = _with_sitecustomize(tmp_path, code, "size")
     assert (proc.returncode, proc.stderr) == (130, "error: interrupted (Ctrl-C)\n")
 
 
